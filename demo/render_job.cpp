@@ -1,0 +1,141 @@
+#include "render_job.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+namespace lmm::host {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+        .count();
+}
+
+std::string describe(const char* what, Status st, const Diagnostic& d) {
+    return std::string(what) + ": " + status_name(st) + ": " + d.message;
+}
+
+}  // namespace
+
+void AlignedBuffer::resize(size_t bytes) {
+    raw_.reset(new unsigned char[bytes + memory_alignment]);
+    const uintptr_t p = reinterpret_cast<uintptr_t>(raw_.get());
+    ptr_ = raw_.get() + (memory_alignment - p % memory_alignment) % memory_alignment;
+    size_ = bytes;
+}
+
+void parallel_chunks(uint32_t count, uint32_t chunk, int threads,
+                     const std::function<void(uint32_t, uint32_t, int)>& f) {
+    std::atomic<uint32_t> next{0};
+    auto worker = [&](int id) {
+        for (;;) {
+            const uint32_t b = next.fetch_add(chunk);
+            if (b >= count) break;
+            f(b, std::min(count, b + chunk), id);
+        }
+    };
+    if (threads <= 1) {
+        worker(0);
+        return;
+    }
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
+    for (std::thread& t : pool) t.join();
+}
+
+bool prepare(const SceneDesc& scene, const JobOptions& opt, Prepared* out, std::string* error) {
+    Diagnostic d;
+    GridParams gp;
+    gp.precision = opt.path == Path::reference ? Precision::f64 : Precision::f32;
+    auto t0 = std::chrono::steady_clock::now();
+    size_t bytes = 0;
+    if (Status st = grid_required_bytes(scene, gp, &bytes, &d); st != Status::ok)
+        return *error = describe("grid", st, d), false;
+    out->grid_mem.resize(bytes);
+    if (Status st = grid_build(scene, gp, out->grid_mem.data(), bytes, &out->grid, &d);
+        st != Status::ok)
+        return *error = describe("grid", st, d), false;
+    out->grid_ms = ms_since(t0);
+    out->has_mesh = false;
+    if (opt.method != Method::lmm) return true;
+
+    t0 = std::chrono::steady_clock::now();
+    LightMeshParams lp;
+    lp.h = opt.h;
+    lp.ki = opt.ki;
+    if (Status st = light_mesh_required_bytes(scene, out->grid, lp, &bytes, &d); st != Status::ok)
+        return *error = describe("light mesh", st, d), false;
+    out->mesh_mem.resize(bytes);
+    if (Status st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), bytes, &out->mesh,
+                                    &d);
+        st != Status::ok)
+        return *error = describe("light mesh", st, d), false;
+    out->mesh_init_ms = ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    std::atomic<bool> ok{true};
+    parallel_chunks(out->mesh.brick_count, 64, opt.threads, [&](uint32_t b, uint32_t e, int) {
+        Diagnostic dd;
+        if (light_mesh_compute(scene, out->grid, out->mesh, opt.path, b, e, &dd) != Status::ok)
+            ok = false;
+    });
+    out->mesh_compute_ms = ms_since(t0);
+    if (!ok) return *error = "light mesh: compute failed", false;
+    out->has_mesh = true;
+    return true;
+}
+
+bool render(const SceneDesc& scene, const Prepared& prep, const JobOptions& opt, Frame* out,
+            std::string* error) {
+    RenderParams rp;
+    rp.method = opt.method;
+    rp.path = opt.path;
+    rp.ambient = opt.ambient;
+    rp.spd_corners = opt.spd;
+    rp.lmm_shortcuts = opt.lmm_shortcuts;
+    rp.max_depth = opt.max_depth;
+    const uint32_t W = scene.camera.width, H = scene.camera.height;
+    out->width = W;
+    out->height = H;
+    out->rgb.assign(size_t(W) * H * 3, 0.0f);
+    out->stats = RayStats{};
+    const int threads = opt.threads < 1 ? 1 : opt.threads;
+    std::vector<RayStats> stats(static_cast<size_t>(threads));
+    std::vector<AlignedBuffer> scratch(static_cast<size_t>(threads));
+    const size_t sbytes = render_scratch_bytes(scene, rp);
+    for (AlignedBuffer& b : scratch) b.resize(sbytes);
+    std::atomic<bool> ok{true};
+    std::atomic<uint32_t> done{0};
+    std::string first_error;
+    std::mutex err_mu;
+    const auto t0 = std::chrono::steady_clock::now();
+    const uint32_t chunk = 4;
+    parallel_chunks(H, chunk, threads, [&](uint32_t y0, uint32_t y1, int id) {
+        Diagnostic d;
+        const Status st =
+            render_rows(scene, prep.grid, prep.has_mesh ? &prep.mesh : nullptr, rp, y0, y1,
+                        out->rgb.data() + size_t(y0) * W * 3, scratch[size_t(id)].data(), sbytes,
+                        &stats[size_t(id)], &d);
+        if (st != Status::ok) {
+            std::lock_guard<std::mutex> lock(err_mu);
+            if (ok.exchange(false)) first_error = describe("render", st, d);
+        }
+        const uint32_t now = done.fetch_add(y1 - y0) + (y1 - y0);
+        if (opt.progress && (now * 10 / H) != ((now - (y1 - y0)) * 10 / H))
+            std::fprintf(stderr, "\rrendering %3u%%", now * 100 / H), std::fflush(stderr);
+    });
+    out->render_ms = ms_since(t0);
+    if (opt.progress) std::fprintf(stderr, "\n");
+    for (const RayStats& s : stats) out->stats.add(s);
+    if (!ok) return *error = first_error, false;
+    return true;
+}
+
+bool run(const SceneDesc& scene, const JobOptions& opt, Prepared* prep, Frame* out,
+         std::string* error) {
+    return prepare(scene, opt, prep, error) && render(scene, *prep, opt, out, error);
+}
+
+}  // namespace lmm::host

@@ -1,0 +1,62 @@
+// The light mesh (SPEC section 3): visibility of every light at the nodes x = o + h (i, j, k)
+// of a lattice over the scene's bounding box grown by r = kI h, stored as 8 bits per light per
+// node and only for nodes a surface point can use (within r of a surface, and not closer than
+// eps = 1e-5 x diagonal to any surface).
+//
+// Storage: bricks of 4x4x4 nodes. A dense bitmap (one bit per brick) with a rank table says
+// which bricks hold nodes; each such brick has a 64-bit node mask and the offset of its first
+// node; node payloads are `light_count` bytes each. A byte q means visibility q / 255 (for
+// light i, v = q * s_i / 255 with s_i = 1 without refraction), rounded half up:
+// q = floor(255 v + 0.5).
+//
+// Building takes two steps so that a job system can split the second: light_mesh_init lays
+// out the node set (single-threaded, cheap), light_mesh_compute fills the visibility of a
+// range of bricks (independent ranges may run in parallel).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "lmm/grid.h"
+
+namespace lmm {
+
+/// Which of the library's paths computes: the double reference or the port's SIMD kernels.
+enum class Path : uint32_t { reference = 0, simd = 1 };
+
+struct LightMeshParams {
+    float h = 0.15f;   // lattice step, scene units, > 0
+    float ki = 2.0f;   // interpolation factor, in (0, 4]; r = ki * h
+};
+
+/// Largest kI: the candidate nodes of a point are at most (2 kI + 1)^3.
+constexpr float max_ki = 4.0f;
+
+struct LightMesh {
+    const void* data = nullptr;
+    Precision precision = Precision::f32;
+    uint32_t dims[3] = {0, 0, 0};  // lattice nodes per axis
+    uint32_t light_count = 0;
+    uint32_t brick_count = 0;      // bricks that hold stored nodes
+    uint64_t stored_nodes = 0;
+    uint64_t dense_nodes = 0;      // dims[0] * dims[1] * dims[2]
+    size_t bytes = 0;              // memory in use
+    size_t dense_bytes = 0;        // dense_nodes * light_count: a full lattice of bytes
+    float h = 0, ki = 0, r = 0, eps = 0;
+};
+
+[[nodiscard]] Status light_mesh_required_bytes(const SceneDesc& scene, const Grid& grid,
+                                               const LightMeshParams& params, size_t* bytes,
+                                               Diagnostic* diag = nullptr);
+
+/// Lays out the stored node set in `mem`; visibility is zero until light_mesh_compute.
+[[nodiscard]] Status light_mesh_init(const SceneDesc& scene, const Grid& grid,
+                                     const LightMeshParams& params, void* mem, size_t bytes,
+                                     LightMesh* out, Diagnostic* diag = nullptr);
+
+/// Computes the visibility of bricks [brick_begin, brick_end) of mesh->brick_count, with the
+/// path's kernels (the grid's precision must match the path: f64 for reference).
+[[nodiscard]] Status light_mesh_compute(const SceneDesc& scene, const Grid& grid,
+                                        const LightMesh& mesh, Path path, uint32_t brick_begin,
+                                        uint32_t brick_end, Diagnostic* diag = nullptr);
+
+}  // namespace lmm

@@ -1,0 +1,248 @@
+// Light mesh node set (cold code: once per scene and h). A brick's node mask comes from the
+// primitives listed in the grid cells its nodes' r-neighbourhood overlaps; the size query and
+// the init make the same walk, so no scratch memory is needed.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "diag.h"
+#include "geom/distance.h"
+#include "geom/light_mesh_data.h"
+#include "lmm/light_mesh.h"
+
+namespace lmm {
+namespace detail {
+namespace {
+
+size_t align_up(size_t x) {
+    return (x + memory_alignment - 1) / memory_alignment * memory_alignment;
+}
+
+template <class S>
+struct Lattice {
+    Vec3<S> origin;
+    S h, r, eps;
+    int32_t dims[3], bdims[3];
+    uint64_t bricks_dense;
+};
+
+template <class S>
+Status make_lattice(const GridData<S>& g, const LightMeshParams& lp, Lattice<S>* L,
+                    Diagnostic* diag) {
+    if (!(lp.h > 0) || !std::isfinite(lp.h))
+        return fail(diag, Status::invalid_argument, "light mesh: h = %g must be > 0",
+                    double(lp.h));
+    if (!(lp.ki > 0 && lp.ki <= max_ki))
+        return fail(diag, Status::invalid_argument, "light mesh: kI = %g not in (0, %g]",
+                    double(lp.ki), double(max_ki));
+    const S h = S(lp.h), r = S(double(lp.ki) * double(lp.h));
+    const Vec3<S> size = g.bmax - g.bmin;
+    L->h = h, L->r = r;
+    L->eps = S(1e-5 * std::sqrt(double(dot(size, size))));
+    L->origin = g.bmin - Vec3<S>(r, r, r);
+    L->bricks_dense = 1;
+    for (int k = 0; k < 3; ++k) {
+        const double n = std::floor((double(size[k]) + 2.0 * double(r)) / double(h)) + 1.0;
+        if (n > 65536)
+            return fail(diag, Status::out_of_range,
+                        "light mesh: h = %g gives %.0f nodes on axis %d (at most 65536)",
+                        double(lp.h), n, k);
+        L->dims[k] = int32_t(n);
+        L->bdims[k] = (L->dims[k] + 3) / 4;
+        L->bricks_dense *= uint64_t(L->bdims[k]);
+    }
+    if (L->bricks_dense > (uint64_t(1) << 32))
+        return fail(diag, Status::out_of_range, "light mesh: %llu bricks exceed 32 bits",
+                    static_cast<unsigned long long>(L->bricks_dense));
+    return Status::ok;
+}
+
+/// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r].
+template <class S>
+uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, int32_t bi,
+                    int32_t bj, int32_t bk) {
+    const int32_t b[3] = {bi, bj, bk};
+    int32_t n0[3], n1[3], c0[3], c1[3];
+    for (int k = 0; k < 3; ++k) {
+        n0[k] = 4 * b[k];
+        n1[k] = std::min(n0[k] + 3, L.dims[k] - 1);
+        const S lo = L.origin[k] + L.h * S(n0[k]) - L.r, hi = L.origin[k] + L.h * S(n1[k]) + L.r;
+        const S cs = g.cell[k], bm = g.bmin[k];
+        c0[k] = int32_t(std::floor((lo - bm) / cs));
+        c1[k] = int32_t(std::floor((hi - bm) / cs));
+        if (c1[k] < 0 || c0[k] >= g.res[k]) return 0;
+        c0[k] = std::max(c0[k], 0);
+        c1[k] = std::min(c1[k], g.res[k] - 1);
+    }
+    S dmin[64];
+    for (S& d : dmin) d = std::numeric_limits<S>::max();
+    bool any = false;
+    for (int32_t z = c0[2]; z <= c1[2]; ++z)
+        for (int32_t y = c0[1]; y <= c1[1]; ++y)
+            for (int32_t x = c0[0]; x <= c1[0]; ++x) {
+                const uint32_t c = g.cell_index(x, y, z);
+                for (uint32_t it = g.cell_start[c]; it < g.cell_start[c + 1]; ++it) {
+                    const Prim<S>& p = g.prims[g.items[it]];
+                    any = true;
+                    for (int32_t k = n0[2]; k <= n1[2]; ++k)
+                        for (int32_t j = n0[1]; j <= n1[1]; ++j)
+                            for (int32_t i = n0[0]; i <= n1[0]; ++i) {
+                                const int nb = (((k & 3) * 4) + (j & 3)) * 4 + (i & 3);
+                                const Vec3<S> node(L.origin.x + L.h * S(i),
+                                                   L.origin.y + L.h * S(j),
+                                                   L.origin.z + L.h * S(k));
+                                dmin[nb] = std::min(dmin[nb], distance_to_prim(g, s, p, node));
+                            }
+                }
+            }
+    if (!any) return 0;
+    uint64_t m = 0;
+    for (int nb = 0; nb < 64; ++nb)
+        if (dmin[nb] > L.eps && dmin[nb] <= L.r) m |= uint64_t(1) << nb;
+    return m;
+}
+
+/// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
+template <class S, class F>
+void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, F&& f) {
+    for (int32_t bk = 0; bk < L.bdims[2]; ++bk)
+        for (int32_t bj = 0; bj < L.bdims[1]; ++bj)
+            for (int32_t bi = 0; bi < L.bdims[0]; ++bi) {
+                const uint64_t m = brick_mask(g, s, L, bi, bj, bk);
+                if (m) f(bi, bj, bk, m);
+            }
+}
+
+struct Sizes {
+    uint64_t bricks = 0, nodes = 0;
+    size_t off_bits, off_rank, off_mask, off_first, off_coord, off_q, total;
+};
+
+template <class S>
+Sizes layout(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nodes) {
+    Sizes z;
+    z.bricks = bricks, z.nodes = nodes;
+    const uint64_t words = (L.bricks_dense + 63) / 64;
+    size_t at = align_up(sizeof(LightMeshData<S>));
+    z.off_bits = at, at = align_up(at + 8 * words);
+    z.off_rank = at, at = align_up(at + 4 * words);
+    z.off_mask = at, at = align_up(at + 8 * bricks);
+    z.off_first = at, at = align_up(at + 4 * bricks);
+    z.off_coord = at, at = align_up(at + 12 * bricks);
+    z.off_q = at, at = align_up(at + size_t(nodes) * lights);
+    z.total = at;
+    return z;
+}
+
+template <class S>
+Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, size_t* bytes,
+                Diagnostic* diag) {
+    const GridData<S>& g = grid_data<S>(grid.data);
+    Lattice<S> L;
+    if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
+    uint64_t bricks = 0, nodes = 0;
+    for_each_brick(g, s, L, [&](int32_t, int32_t, int32_t, uint64_t m) {
+        ++bricks;
+        nodes += uint64_t(__builtin_popcountll(m));
+    });
+    *bytes = layout(L, s.light_count, bricks, nodes).total;
+    return Status::ok;
+}
+
+template <class S>
+Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, void* mem,
+            size_t bytes, LightMesh* out, Diagnostic* diag) {
+    const GridData<S>& g = grid_data<S>(grid.data);
+    Lattice<S> L;
+    if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
+    uint64_t bricks = 0, nodes = 0;
+    for_each_brick(g, s, L, [&](int32_t, int32_t, int32_t, uint64_t m) {
+        ++bricks;
+        nodes += uint64_t(__builtin_popcountll(m));
+    });
+    const Sizes z = layout(L, s.light_count, bricks, nodes);
+    if (!mem || bytes < z.total) return too_small(diag, "light mesh memory", z.total, bytes);
+    if (reinterpret_cast<uintptr_t>(mem) % memory_alignment)
+        return fail(diag, Status::misaligned, "light mesh memory: not aligned to %u bytes",
+                    unsigned(memory_alignment));
+    char* base = static_cast<char*>(mem);
+    auto* d = reinterpret_cast<LightMeshData<S>*>(base);
+    auto* brick_bits = reinterpret_cast<uint64_t*>(base + z.off_bits);
+    auto* brick_rank = reinterpret_cast<uint32_t*>(base + z.off_rank);
+    auto* node_mask = reinterpret_cast<uint64_t*>(base + z.off_mask);
+    auto* node_first = reinterpret_cast<uint32_t*>(base + z.off_first);
+    auto* coord = reinterpret_cast<int32_t*>(base + z.off_coord);
+    auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
+    const uint64_t words = (L.bricks_dense + 63) / 64;
+    std::memset(brick_bits, 0, 8 * words);
+    uint32_t ub = 0, first = 0;
+    for_each_brick(g, s, L, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
+        const uint64_t b = (uint64_t(bk) * L.bdims[1] + bj) * L.bdims[0] + bi;
+        brick_bits[b >> 6] |= uint64_t(1) << (b & 63);
+        node_mask[ub] = m;
+        node_first[ub] = first;
+        coord[3 * ub] = bi, coord[3 * ub + 1] = bj, coord[3 * ub + 2] = bk;
+        first += uint32_t(__builtin_popcountll(m));
+        ++ub;
+    });
+    uint32_t rank = 0;
+    for (uint64_t w = 0; w < words; ++w) {
+        brick_rank[w] = rank;
+        rank += uint32_t(__builtin_popcountll(brick_bits[w]));
+    }
+    std::memset(q, 0, size_t(nodes) * s.light_count);
+
+    d->origin = L.origin;
+    d->h = L.h, d->r = L.r, d->r2 = L.r * L.r, d->eps = L.eps;
+    for (int k = 0; k < 3; ++k) d->dims[k] = L.dims[k], d->bdims[k] = L.bdims[k];
+    d->lights = s.light_count;
+    d->bricks = uint32_t(bricks);
+    d->brick_bits = brick_bits;
+    d->brick_rank = brick_rank;
+    d->node_mask = node_mask;
+    d->node_first = node_first;
+    d->brick_coord = coord;
+    d->q = q;
+
+    LightMesh r;
+    r.data = d;
+    r.precision = grid.precision;
+    for (int k = 0; k < 3; ++k) r.dims[k] = uint32_t(L.dims[k]);
+    r.light_count = s.light_count;
+    r.brick_count = uint32_t(bricks);
+    r.stored_nodes = nodes;
+    r.dense_nodes = uint64_t(L.dims[0]) * uint64_t(L.dims[1]) * uint64_t(L.dims[2]);
+    r.bytes = z.total;
+    r.dense_bytes = size_t(r.dense_nodes) * s.light_count;
+    r.h = lp.h, r.ki = lp.ki, r.r = float(L.r), r.eps = float(L.eps);
+    *out = r;
+    return Status::ok;
+}
+
+Status check(const Grid& grid, Diagnostic* diag) {
+    if (!grid.data) return fail(diag, Status::invalid_argument, "light mesh: grid is not built");
+    return Status::ok;
+}
+
+}  // namespace
+}  // namespace detail
+
+Status light_mesh_required_bytes(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
+                                 size_t* bytes, Diagnostic* diag) {
+    using namespace detail;
+    if (!bytes) return fail(diag, Status::invalid_argument, "light_mesh_required_bytes: null");
+    if (Status st = check(grid, diag); st != Status::ok) return st;
+    return grid.precision == Precision::f64 ? required<double>(s, grid, lp, bytes, diag)
+                                            : required<float>(s, grid, lp, bytes, diag);
+}
+
+Status light_mesh_init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
+                       void* mem, size_t bytes, LightMesh* out, Diagnostic* diag) {
+    using namespace detail;
+    if (!out) return fail(diag, Status::invalid_argument, "light_mesh_init: out is null");
+    if (Status st = check(grid, diag); st != Status::ok) return st;
+    return grid.precision == Precision::f64 ? init<double>(s, grid, lp, mem, bytes, out, diag)
+                                            : init<float>(s, grid, lp, mem, bytes, out, diag);
+}
+
+}  // namespace lmm

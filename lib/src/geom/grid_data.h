@@ -1,0 +1,40 @@
+// The grid's layout in memory, as the kernels read it: a header followed by its arrays.
+#pragma once
+#include "geom/prim.h"
+
+namespace lmm::detail {
+
+template <class S>
+struct GridData {
+    Vec3<S> bmin, bmax;      // bounding box of every primitive
+    Vec3<S> cell, inv_cell;  // cell edge lengths and their reciprocals
+    int32_t res[3];
+    uint32_t prim_count;
+    S extent;        // max(diagonal, largest coordinate magnitude): the scale of the scene
+    S spawn_offset;  // distance secondary rays start off a surface (see spawn_offset())
+    const uint32_t* cell_start;  // res[0]*res[1]*res[2] + 1 entries
+    const uint32_t* items;       // primitive indices
+    const Prim<S>* prims;
+    const S* poly2d;           // projected polygon vertices (u, v) pairs
+    const Vec3<S>* normals;    // 3 per smooth triangle
+
+    uint32_t cell_index(int32_t x, int32_t y, int32_t z) const {
+        return static_cast<uint32_t>((z * res[1] + y) * res[0] + x);
+    }
+};
+
+template <class S>
+inline const GridData<S>& grid_data(const void* p) {
+    return *static_cast<const GridData<S>*>(p);
+}
+
+/// Rays leave a surface from this far off it, along the normal on the side they go to.
+/// Hit points carry a rounding error of a few float ulps of the scene's extent (the largest
+/// coordinate magnitude or the diagonal, whichever is larger), amplified by the intersection
+/// formulas; 2^10 float epsilons of the extent is over a hundred times that error and still
+/// far below a pixel's footprint. Every path uses the same value so that their pictures match.
+inline double spawn_offset_for_extent(double extent) {
+    return 1024.0 * 1.1920928955078125e-7 * extent;
+}
+
+}  // namespace lmm::detail

@@ -1,0 +1,51 @@
+// The light mesh's layout in memory, and node lookup (see lmm/light_mesh.h for the design).
+#pragma once
+#include "geom/vec3.h"
+
+namespace lmm::detail {
+
+template <class S>
+struct LightMeshData {
+    Vec3<S> origin;  // node (0,0,0): bounding box minimum minus r
+    S h, r, r2, eps;
+    int32_t dims[3], bdims[3];
+    uint32_t lights, bricks;
+    const uint64_t* brick_bits;   // dense, one bit per brick
+    const uint32_t* brick_rank;   // used bricks before each 64-bit word of brick_bits
+    const uint64_t* node_mask;    // per used brick: which of its 64 nodes are stored
+    const uint32_t* node_first;   // per used brick: index of its first stored node
+    const int32_t* brick_coord;   // per used brick: (bi, bj, bk)
+    uint8_t* q;                   // lights bytes per stored node
+
+    /// Index of the stored node (i, j, k), or -1. Inputs are within dims.
+    int64_t find(int32_t i, int32_t j, int32_t k) const {
+        const uint32_t b = uint32_t(((k >> 2) * bdims[1] + (j >> 2)) * bdims[0] + (i >> 2));
+        const uint64_t word = brick_bits[b >> 6];
+        const uint64_t bit = uint64_t(1) << (b & 63);
+        if (!(word & bit)) return -1;
+        const uint32_t ub = brick_rank[b >> 6] + uint32_t(__builtin_popcountll(word & (bit - 1)));
+        const uint32_t nb = uint32_t((((k & 3) * 4) + (j & 3)) * 4 + (i & 3));
+        const uint64_t m = node_mask[ub];
+        const uint64_t nbit = uint64_t(1) << nb;
+        if (!(m & nbit)) return -1;
+        return int64_t(node_first[ub]) + __builtin_popcountll(m & (nbit - 1));
+    }
+    Vec3<S> node(int32_t i, int32_t j, int32_t k) const {
+        return {origin.x + h * S(i), origin.y + h * S(j), origin.z + h * S(k)};
+    }
+};
+
+template <class S>
+inline const LightMeshData<S>& light_mesh_data(const void* p) {
+    return *static_cast<const LightMeshData<S>*>(p);
+}
+
+/// q = floor(255 v + 0.5), round half up. v is a product of float T values and carries their
+/// rounding error (about 1e-7 relative); the 2^-12 added makes the ties that exact decimal
+/// coefficients give (T = 0.7: 255 T = 178.5) round up in every path, as SPEC requires.
+template <class Real>
+inline Real quantize_visibility(const Real& v) {
+    return num::floor(v * num::constant<Real>(255.0) + num::constant<Real>(0.5 + 1.0 / 4096));
+}
+
+}  // namespace lmm::detail

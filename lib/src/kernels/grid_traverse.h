@@ -1,0 +1,164 @@
+// Packet traversal of the uniform grid by 3D-DDA (Amanatides & Woo 1987), every lane with its
+// own cell. Each step takes the cell of the first active lane, intersects the lanes that stand
+// in that same cell with the cell's primitives, and advances those lanes by one cell; lanes in
+// other cells wait for their turn. Coherent packets thus visit each cell once; a packet of one
+// lane is the textbook DDA. The visitor decides what a root means (closest hit, any hit,
+// transmittance) and when a lane is finished; it is told the lane's cell span [t_enter, t_exit)
+// so that a primitive listed in several cells is counted once per crossing.
+#pragma once
+#include "geom/grid_data.h"
+#include "kernels/intersect.h"
+
+namespace lmm::detail {
+
+template <class Real, class S, class Visitor>
+inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
+                     const Real& t_max, num::Mask<Real> active, Visitor& vis) {
+    using M = num::Mask<Real>;
+    const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
+    // Axis-parallel rays: a tiny positive component keeps the DDA arithmetic finite; it moves
+    // the boundary crossings of that axis beyond any t the ray reaches.
+    const Real tiny = num::constant<Real>(1e-30);
+    const Vec3<Real> dd(num::select(num::abs(d.x) < tiny, tiny, d.x),
+                        num::select(num::abs(d.y) < tiny, tiny, d.y),
+                        num::select(num::abs(d.z) < tiny, tiny, d.z));
+    const Vec3<Real> inv(one / dd.x, one / dd.y, one / dd.z);
+    const Vec3<Real> ta = mul(Vec3<Real>(g.bmin) - o, inv), tb = mul(Vec3<Real>(g.bmax) - o, inv);
+    const Vec3<Real> lo = vmin(ta, tb), hi = vmax(ta, tb);
+    const Real t_in = num::max(num::max(num::max(lo.x, lo.y), lo.z), zero);
+    const Real t_out = num::min(num::min(num::min(hi.x, hi.y), hi.z), t_max);
+    active = active & (t_in <= t_out);
+    if (num::none(active)) return;
+
+    const Vec3<Real> p = o + d * t_in;
+    const Vec3<Real> res(Real(S(g.res[0])), Real(S(g.res[1])), Real(S(g.res[2])));
+    const Vec3<Real> last = res - Vec3<Real>(one, one, one);
+    Vec3<Real> cell =
+        vmin(vmax(Vec3<Real>(num::floor((p.x - Real(g.bmin.x)) * Real(g.inv_cell.x)),
+                             num::floor((p.y - Real(g.bmin.y)) * Real(g.inv_cell.y)),
+                             num::floor((p.z - Real(g.bmin.z)) * Real(g.inv_cell.z))),
+                  Vec3<Real>(zero, zero, zero)),
+             last);
+    const M px = dd.x > zero, py = dd.y > zero, pz = dd.z > zero;
+    const Vec3<Real> step(num::select(px, one, -one), num::select(py, one, -one),
+                          num::select(pz, one, -one));
+    const Vec3<Real> up(num::select(px, one, zero), num::select(py, one, zero),
+                        num::select(pz, one, zero));
+    Vec3<Real> t_next = mul(Vec3<Real>(g.bmin) + mul(cell + up, Vec3<Real>(g.cell)) - o, inv);
+    const Vec3<Real> t_delta = mul(Vec3<Real>(g.cell), Vec3<Real>(num::abs(inv.x),
+                                                                  num::abs(inv.y),
+                                                                  num::abs(inv.z)));
+    Real t_enter = t_in;
+
+    for (;;) {
+        const uint32_t lanes_left = num::bits(active);
+        if (!lanes_left) break;
+        const int first = __builtin_ctz(lanes_left);
+        const S cx = num::lane(cell.x, first), cy = num::lane(cell.y, first),
+                cz = num::lane(cell.z, first);
+        const M same = active & (cell.x == Real(cx)) & (cell.y == Real(cy)) & (cell.z == Real(cz));
+        const Real t_exit = num::min(num::min(t_next.x, t_next.y), num::min(t_next.z, t_out));
+
+        const uint32_t c = g.cell_index(int32_t(cx), int32_t(cy), int32_t(cz));
+        for (uint32_t k = g.cell_start[c], end = g.cell_start[c + 1]; k < end; ++k) {
+            const uint32_t id = g.items[k];
+            const Prim<S>& prim = g.prims[id];
+            vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+        }
+
+        const M finished = vis.done(t_exit) | (t_exit >= t_out);
+        active = active & !(same & finished);
+        const M adv = same & active;
+        const M ax = adv & (t_next.x <= t_next.y) & (t_next.x <= t_next.z);
+        const M ay = adv & !ax & (t_next.y <= t_next.z);
+        const M az = adv & !ax & !ay;
+        cell = Vec3<Real>(num::select(ax, cell.x + step.x, cell.x),
+                          num::select(ay, cell.y + step.y, cell.y),
+                          num::select(az, cell.z + step.z, cell.z));
+        t_next = Vec3<Real>(num::select(ax, t_next.x + t_delta.x, t_next.x),
+                            num::select(ay, t_next.y + t_delta.y, t_next.y),
+                            num::select(az, t_next.z + t_delta.z, t_next.z));
+        t_enter = num::select(adv, t_exit, t_enter);
+        const M outside = (cell.x < zero) | (cell.y < zero) | (cell.z < zero) |
+                          (cell.x > last.x) | (cell.y > last.y) | (cell.z > last.z);
+        active = active & !(adv & outside);
+    }
+}
+
+/// Closest hit in (0, t_max): t and primitive index (as a number; -1 for none).
+template <class Real>
+struct ClosestHit {
+    Real t, prim;
+    template <class S>
+    void visit(const Roots<Real>& r, const Prim<S>&, uint32_t id, const num::Mask<Real>& lanes,
+               const Real&, const Real&) {
+        const Real zero = num::constant<Real>(0.0);
+        const num::Mask<Real> h0 = lanes & r.m0 & (r.t0 > zero) & (r.t0 < t);
+        t = num::select(h0, r.t0, t);
+        const num::Mask<Real> h1 = lanes & r.m1 & (r.t1 > zero) & (r.t1 < t);
+        t = num::select(h1, r.t1, t);
+        prim = num::select(h0 | h1, Real(num::Scalar<Real>(id)), prim);
+    }
+    num::Mask<Real> done(const Real& t_exit) const { return t <= t_exit; }
+};
+
+/// Any crossing in (0, t_max): the segment is blocked (opaque or not).
+template <class Real>
+struct AnyHit {
+    Real t_max;
+    num::Mask<Real> hit;
+    template <class S>
+    void visit(const Roots<Real>& r, const Prim<S>&, uint32_t, const num::Mask<Real>& lanes,
+               const Real&, const Real&) {
+        const Real zero = num::constant<Real>(0.0);
+        hit = hit | (lanes & r.m0 & (r.t0 > zero) & (r.t0 < t_max)) |
+              (lanes & r.m1 & (r.t1 > zero) & (r.t1 < t_max));
+    }
+    num::Mask<Real> done(const Real&) const { return hit; }
+};
+
+/// Product of T over every crossing in (0, t_max), SPEC formula (1): 0 behind an opaque
+/// surface. A crossing counts in the cell whose span holds it, so once.
+template <class Real>
+struct Transmittance {
+    Real v;
+    template <class S>
+    void visit(const Roots<Real>& r, const Prim<S>& p, uint32_t, const num::Mask<Real>& lanes,
+               const Real& t_enter, const Real& t_exit) {
+        const Real zero = num::constant<Real>(0.0), T(p.transmit);
+        const num::Mask<Real> c0 = lanes & r.m0 & (r.t0 > zero) & (r.t0 >= t_enter) &
+                                   (r.t0 < t_exit);
+        const num::Mask<Real> c1 = lanes & r.m1 & (r.t1 > zero) & (r.t1 >= t_enter) &
+                                   (r.t1 < t_exit);
+        v = num::select(c0, v * T, v);
+        v = num::select(c1, v * T, v);
+    }
+    num::Mask<Real> done(const Real&) const { return v == num::constant<Real>(0.0); }
+};
+
+template <class Real, class S>
+inline ClosestHit<Real> closest_hit(const GridData<S>& g, const Vec3<Real>& o,
+                                    const Vec3<Real>& d, const Real& t_max,
+                                    const num::Mask<Real>& valid) {
+    ClosestHit<Real> h{t_max, num::constant<Real>(-1.0)};
+    traverse(g, o, d, t_max, valid, h);
+    return h;
+}
+
+template <class Real, class S>
+inline num::Mask<Real> occluded(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
+                                const Real& t_max, const num::Mask<Real>& valid) {
+    AnyHit<Real> h{t_max, num::Mask<Real>(false)};
+    traverse(g, o, d, t_max, valid, h);
+    return h.hit;
+}
+
+template <class Real, class S>
+inline Real transmittance(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
+                          const Real& t_max, const num::Mask<Real>& valid) {
+    Transmittance<Real> h{num::constant<Real>(1.0)};
+    traverse(g, o, d, t_max, valid, h);
+    return h.v;
+}
+
+}  // namespace lmm::detail

@@ -1,0 +1,76 @@
+// xsimd batch members of the number vocabulary. Absent when xsimd has no architecture for the
+// target (XSIMD_NO_SUPPORTED_ARCHITECTURE): such ports instantiate the kernels on `float`.
+#pragma once
+#include <xsimd/xsimd.hpp>
+
+#include "num/scalar.h"
+
+#ifndef XSIMD_NO_SUPPORTED_ARCHITECTURE
+namespace lmm::detail::num {
+
+template <class A>
+struct Traits<xsimd::batch<float, A>> {
+    using Scalar = float;
+    using Mask = xsimd::batch_bool<float, A>;
+    static constexpr int lanes = static_cast<int>(xsimd::batch<float, A>::size);
+    static xsimd::batch<float, A> load(const float* p) {
+        return xsimd::batch<float, A>::load_unaligned(p);
+    }
+};
+
+template <class A>
+inline xsimd::batch<float, A> select(const xsimd::batch_bool<float, A>& m,
+                                     const xsimd::batch<float, A>& a,
+                                     const xsimd::batch<float, A>& b) {
+    return xsimd::select(m, a, b);
+}
+template <class A>
+inline bool any(const xsimd::batch_bool<float, A>& m) { return xsimd::any(m); }
+template <class A>
+inline bool all(const xsimd::batch_bool<float, A>& m) { return xsimd::all(m); }
+template <class A>
+inline bool none(const xsimd::batch_bool<float, A>& m) { return xsimd::none(m); }
+
+/// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512).
+template <class A>
+inline uint32_t bits(const xsimd::batch_bool<float, A>& m) {
+    constexpr int n = static_cast<int>(xsimd::batch_bool<float, A>::size);
+    alignas(64) bool b[n];
+    m.store_aligned(b);
+    uint32_t r = 0;
+    for (int i = 0; i < n; ++i) r |= static_cast<uint32_t>(b[i]) << i;
+    return r;
+}
+
+template <class A>
+inline xsimd::batch<float, A> sqrt(const xsimd::batch<float, A>& x) { return xsimd::sqrt(x); }
+template <class A>
+inline xsimd::batch<float, A> abs(const xsimd::batch<float, A>& x) { return xsimd::abs(x); }
+template <class A>
+inline xsimd::batch<float, A> floor(const xsimd::batch<float, A>& x) { return xsimd::floor(x); }
+template <class A>
+inline xsimd::batch<float, A> pow(const xsimd::batch<float, A>& x,
+                                  const xsimd::batch<float, A>& y) {
+    return xsimd::pow(x, y);
+}
+template <class A>
+inline xsimd::batch<float, A> min(const xsimd::batch<float, A>& a,
+                                  const xsimd::batch<float, A>& b) {
+    return xsimd::min(a, b);
+}
+template <class A>
+inline xsimd::batch<float, A> max(const xsimd::batch<float, A>& a,
+                                  const xsimd::batch<float, A>& b) {
+    return xsimd::max(a, b);
+}
+template <class A>
+inline float lane(const xsimd::batch<float, A>& x, int i) {
+    return x.get(static_cast<std::size_t>(i));
+}
+template <class A>
+inline void store(const xsimd::batch<float, A>& x, float* out) {
+    x.store_unaligned(out);
+}
+
+}  // namespace lmm::detail::num
+#endif

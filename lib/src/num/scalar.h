@@ -1,0 +1,56 @@
+// Scalar members of the number vocabulary: a packet of one lane. Masks are plain bools.
+#pragma once
+#include <cmath>
+
+#include "num/traits.h"
+
+namespace lmm::detail::num {
+
+template <>
+struct Traits<double> {
+    using Scalar = double;
+    using Mask = bool;
+    static constexpr int lanes = 1;
+    static double load(const double* p) { return *p; }
+};
+template <>
+struct Traits<float> {
+    using Scalar = float;
+    using Mask = bool;
+    static constexpr int lanes = 1;
+    static float load(const float* p) { return *p; }
+};
+
+template <class S>
+inline S select(bool m, S a, S b) {
+    return m ? a : b;
+}
+inline bool any(bool m) { return m; }
+inline bool all(bool m) { return m; }
+inline bool none(bool m) { return !m; }
+inline uint32_t bits(bool m) { return m ? 1u : 0u; }
+
+inline double sqrt(double x) { return std::sqrt(x); }
+inline float sqrt(float x) { return std::sqrt(x); }
+inline double abs(double x) { return std::fabs(x); }
+inline float abs(float x) { return std::fabs(x); }
+inline double floor(double x) { return std::floor(x); }
+inline float floor(float x) { return std::floor(x); }
+inline double pow(double x, double y) { return std::pow(x, y); }
+inline float pow(float x, float y) { return std::pow(x, y); }
+inline double min(double a, double b) { return a < b ? a : b; }
+inline float min(float a, float b) { return a < b ? a : b; }
+inline double max(double a, double b) { return a > b ? a : b; }
+inline float max(float a, float b) { return a > b ? a : b; }
+
+/// Lane i of a packet, and the packet from lanes (scalar: the value itself).
+template <class S>
+inline S lane(S x, int) {
+    return x;
+}
+template <class S>
+inline void store(S x, S* out) {
+    *out = x;
+}
+
+}  // namespace lmm::detail::num
