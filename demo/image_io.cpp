@@ -108,7 +108,8 @@ bool read_png_srgb8(const std::string& path, int* w, int* h, std::vector<uint8_t
 bool write_pfm(const std::string& path, int w, int h, const float* rgb_linear, std::string* err) {
     if (!check_size(w, h, rgb_linear, err)) return false;
     std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (f == nullptr) return set_err(err, path + ": cannot open for writing: " + std::strerror(errno));
+    if (f == nullptr)
+        return set_err(err, path + ": cannot open for writing: " + std::strerror(errno));
     bool ok = std::fprintf(f, "PF\n%d %d\n-1\n", w, h) > 0;
     const bool swap = !host_is_little_endian();
     std::vector<uint32_t> row(size_t(w) * 3);
@@ -123,8 +124,7 @@ bool write_pfm(const std::string& path, int w, int h, const float* rgb_linear, s
     return ok || set_err(err, path + ": write error");
 }
 
-bool read_pfm(const std::string& path, int* w, int* h, std::vector<float>* rgb,
-              std::string* err) {
+bool read_pfm(const std::string& path, int* w, int* h, std::vector<float>* rgb, std::string* err) {
     if (w == nullptr || h == nullptr || rgb == nullptr) return set_err(err, "null output");
     std::string data;
     {
@@ -148,7 +148,8 @@ bool read_pfm(const std::string& path, int* w, int* h, std::vector<float>* rgb,
     if (!token(&magic) || (magic != "PF" && magic != "Pf")) {
         return set_err(err, path + ": not a PFM file");
     }
-    if (!token(&ws) || !token(&hs) || !token(&ss)) return set_err(err, path + ": truncated PFM header");
+    if (!token(&ws) || !token(&hs) || !token(&ss))
+        return set_err(err, path + ": truncated PFM header");
     ++pos;
     char* end = nullptr;
     const long wl = std::strtol(ws.c_str(), &end, 10);

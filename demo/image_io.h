@@ -28,8 +28,7 @@ bool write_pfm(const std::string& path, int w, int h, const float* rgb_linear, s
 
 /// Reads a PFM, colour ("PF") or grey ("Pf", copied into all three channels), either byte
 /// order, and returns it with row 0 at the top. The scale's magnitude is not applied.
-bool read_pfm(const std::string& path, int* w, int* h, std::vector<float>* rgb,
-              std::string* err);
+bool read_pfm(const std::string& path, int* w, int* h, std::vector<float>* rgb, std::string* err);
 
 /// A borrowed linear RGB image.
 struct ImageView {

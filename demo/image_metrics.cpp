@@ -48,8 +48,8 @@ ImageError compare_images(const float* a, const float* b, size_t pixel_count,
     e.rmse = std::sqrt(sum_sq / samples);
     if (saw_nan) e.max_abs = std::numeric_limits<double>::quiet_NaN();
     const double mse_clamped = sum_sq_clamped / samples;
-    e.psnr_db = mse_clamped > 0 ? -10.0 * std::log10(mse_clamped)
-                                : std::numeric_limits<double>::infinity();
+    e.psnr_db =
+        mse_clamped > 0 ? -10.0 * std::log10(mse_clamped) : std::numeric_limits<double>::infinity();
     e.bad_pixel_share = double(bad) / double(counted);
     return e;
 }

@@ -17,7 +17,9 @@
 
 namespace lmm::nff {
 
-std::string NffError::what() const { return file + ":" + std::to_string(line) + ": " + message; }
+std::string NffError::what() const {
+    return file + ":" + std::to_string(line) + ": " + message;
+}
 
 SceneDesc NffScene::desc() const {
     SceneDesc d;
@@ -50,7 +52,9 @@ struct Vec2 {
     double x, y;
 };
 
-double cross2(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+double cross2(Vec2 o, Vec2 a, Vec2 b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
 
 Float3 normalized(double x, double y, double z) {
     const double len = std::sqrt(x * x + y * y + z * z);
@@ -62,10 +66,14 @@ bool point_in_or_on_triangle(Vec2 q, Vec2 a, Vec2 b, Vec2 c, double orient) {
            orient * cross2(c, a, q) >= 0;
 }
 
-bool same_point(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
+bool same_point(Vec2 a, Vec2 b) {
+    return a.x == b.x && a.y == b.y;
+}
 
 // NUL is deliberately not white space: it stays inside a token, which then fails to parse.
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
 
 // Ear clipping of a simple polygon given in 2D. Returns vertex index triples in the polygon's
 // own winding. A vertex is an ear when it is strictly convex and no other remaining vertex lies
@@ -217,11 +225,13 @@ bool Parser::expect_numbers(const Line& l, size_t count, const char* what) {
     const size_t found = l.tokens.size() - 1;
     if (found < count) {
         return fail(l.number, "truncated line: " + std::string(what) + " needs " +
-                                  std::to_string(count) + " numbers, found " + std::to_string(found));
+                                  std::to_string(count) + " numbers, found " +
+                                  std::to_string(found));
     }
     if (found > count) {
         return fail(l.number, "extra tokens: " + std::string(what) + " takes " +
-                                  std::to_string(count) + " numbers, found " + std::to_string(found));
+                                  std::to_string(count) + " numbers, found " +
+                                  std::to_string(found));
     }
     return true;
 }
@@ -259,9 +269,9 @@ bool Parser::integer(const Line& l, size_t index, long* out) {
         return fail(l.number, "'" + tok + "' is not an integer");
     }
     // Saturated values are simply huge; the range checks of the caller reject them.
-    *out = (errno == ERANGE) ? (v < 0 ? std::numeric_limits<long>::min()
-                                      : std::numeric_limits<long>::max())
-                             : v;
+    *out = (errno == ERANGE)
+               ? (v < 0 ? std::numeric_limits<long>::min() : std::numeric_limits<long>::max())
+               : v;
     return true;
 }
 
@@ -365,7 +375,9 @@ bool Parser::read_polygon(const Line& head, bool with_normals) {
         return false;
     }
     if (n < 0) return fail(head.number, "negative polygon vertex count " + std::to_string(n));
-    if (n < 3) return fail(head.number, "polygon with fewer than 3 vertices (" + std::to_string(n) + ")");
+    if (n < 3) {
+        return fail(head.number, "polygon with fewer than 3 vertices (" + std::to_string(n) + ")");
+    }
     if (n > static_cast<long>(limits_.max_polygon_vertices)) {
         return fail(head.number, "absurd polygon vertex count " + std::string(head.tokens[1]) +
                                      " (limit " + std::to_string(limits_.max_polygon_vertices) +
@@ -384,9 +396,10 @@ bool Parser::read_polygon(const Line& head, bool with_normals) {
         // A vertex line has no keyword, so all its tokens are numbers.
         const size_t found = l.tokens.size();
         if (found != per_vertex) {
-            return fail(l.number, std::string(found < per_vertex ? "truncated line" : "extra tokens") +
-                                      ": polygon vertex takes " + std::to_string(per_vertex) +
-                                      " numbers, found " + std::to_string(found));
+            return fail(l.number,
+                        std::string(found < per_vertex ? "truncated line" : "extra tokens") +
+                            ": polygon vertex takes " + std::to_string(per_vertex) +
+                            " numbers, found " + std::to_string(found));
         }
         float v[6];
         for (size_t k = 0; k < per_vertex; ++k) {
@@ -447,9 +460,12 @@ bool Parser::read_polygon(const Line& head, bool with_normals) {
     std::vector<Vec2> flat(count);
     for (size_t i = 0; i < count; ++i) {
         const Float3 q = pos[i];
-        if (az >= ax && az >= ay) flat[i] = {q.x, q.y};
-        else if (ay >= ax) flat[i] = {q.z, q.x};
-        else flat[i] = {q.y, q.z};
+        if (az >= ax && az >= ay)
+            flat[i] = {q.x, q.y};
+        else if (ay >= ax)
+            flat[i] = {q.z, q.x};
+        else
+            flat[i] = {q.y, q.z};
     }
     const auto tris = ear_clip(flat);
     if (scene_.triangles.size() + tris.size() > limits_.max_primitives) {
@@ -469,9 +485,9 @@ bool Parser::read_cone(const Line& head) {
             return fail_at_end("file ends inside the cone of line " + std::to_string(head.number));
         }
         if (l.tokens.size() != 4) {
-            return fail(l.number, std::string(l.tokens.size() < 4 ? "truncated line" : "extra tokens") +
-                                      ": cone end takes 4 numbers, found " +
-                                      std::to_string(l.tokens.size()));
+            return fail(l.number,
+                        std::string(l.tokens.size() < 4 ? "truncated line" : "extra tokens") +
+                            ": cone end takes 4 numbers, found " + std::to_string(l.tokens.size()));
         }
         for (size_t i = 0; i < 4; ++i) {
             if (!number(l, i, &v[k][i])) return false;
@@ -587,8 +603,8 @@ void set_error(NffError* err, const std::string& file, int line, const std::stri
 
 }  // namespace
 
-bool read_nff_text(const std::string& text, const std::string& name, NffScene* out,
-                   NffError* err, const NffLimits& limits) {
+bool read_nff_text(const std::string& text, const std::string& name, NffScene* out, NffError* err,
+                   const NffLimits& limits) {
     if (out == nullptr) {
         set_error(err, name, 0, "no output scene given");
         return false;
@@ -611,13 +627,11 @@ bool read_nff_text(const std::string& text, const std::string& name, NffScene* o
     return false;
 }
 
-bool read_nff_text(const std::string& text, const std::string& name, NffScene* out,
-                   NffError* err) {
+bool read_nff_text(const std::string& text, const std::string& name, NffScene* out, NffError* err) {
     return read_nff_text(text, name, out, err, NffLimits{});
 }
 
-bool read_nff_file(const std::string& path, NffScene* out, NffError* err,
-                   const NffLimits& limits) {
+bool read_nff_file(const std::string& path, NffScene* out, NffError* err, const NffLimits& limits) {
     std::string text;
     try {
         std::ifstream in(path, std::ios::binary);

@@ -53,9 +53,9 @@ constexpr uint32_t cone_segments = 32;
 /// Upper bounds the reader enforces. The defaults are what the library's 32-bit indices hold;
 /// tests lower them to reach the overflow paths without gigabytes of input.
 struct NffLimits {
-    uint32_t max_polygon_vertices = 1000000;     // per `p`/`pp` statement
-    uint32_t max_materials = UINT32_MAX;         // Material indices are uint32_t
-    uint32_t max_primitives = UINT32_MAX;        // per primitive array (spheres, triangles, ...)
+    uint32_t max_polygon_vertices = 1000000;  // per `p`/`pp` statement
+    uint32_t max_materials = UINT32_MAX;      // Material indices are uint32_t
+    uint32_t max_primitives = UINT32_MAX;     // per primitive array (spheres, triangles, ...)
     uint32_t max_polygon_vertex_total = UINT32_MAX;  // Polygon::first is uint32_t
 };
 
@@ -79,13 +79,11 @@ struct NffScene {
 /// Reads an NFF file. On failure returns false, leaves `*out` unchanged and fills `*err`
 /// (when not null). Never throws.
 bool read_nff_file(const std::string& path, NffScene* out, NffError* err);
-bool read_nff_file(const std::string& path, NffScene* out, NffError* err,
-                   const NffLimits& limits);
+bool read_nff_file(const std::string& path, NffScene* out, NffError* err, const NffLimits& limits);
 
 /// Reads NFF text; `name` is the file name reported in errors.
-bool read_nff_text(const std::string& text, const std::string& name, NffScene* out,
-                   NffError* err);
-bool read_nff_text(const std::string& text, const std::string& name, NffScene* out,
-                   NffError* err, const NffLimits& limits);
+bool read_nff_text(const std::string& text, const std::string& name, NffScene* out, NffError* err);
+bool read_nff_text(const std::string& text, const std::string& name, NffScene* out, NffError* err,
+                   const NffLimits& limits);
 
 }  // namespace lmm::nff

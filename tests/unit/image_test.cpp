@@ -65,9 +65,9 @@ float srgb8_to_linear(int code) {
 TEST(ImageSrgb, KnownCodes) {
     EXPECT_EQ(linear_to_srgb8(0.0f), 0);
     EXPECT_EQ(linear_to_srgb8(1.0f), 255);
-    EXPECT_EQ(linear_to_srgb8(0.5f), 188);      // 187.52
-    EXPECT_EQ(linear_to_srgb8(0.18f), 118);     // 117.65
-    EXPECT_EQ(linear_to_srgb8(0.001f), 3);      // linear segment: 12.92 * 0.001 * 255 = 3.29
+    EXPECT_EQ(linear_to_srgb8(0.5f), 188);       // 187.52
+    EXPECT_EQ(linear_to_srgb8(0.18f), 118);      // 117.65
+    EXPECT_EQ(linear_to_srgb8(0.001f), 3);       // linear segment: 12.92 * 0.001 * 255 = 3.29
     EXPECT_EQ(linear_to_srgb8(0.0031308f), 10);  // the segment joint, 10.31
     EXPECT_EQ(linear_to_srgb8(-0.5f), 0);
     EXPECT_EQ(linear_to_srgb8(7.0f), 255);
@@ -80,9 +80,9 @@ TEST(ImageSrgb, KnownCodes) {
 
 TEST(ImagePfm, RoundTripIsBitExact) {
     const int w = 3, h = 2;
-    const std::vector<float> rgb = {0.0f, 1.0f,   -2.5f,  1e-40f, 3.0e38f, 0.125f,
-                                    7.0f, 0.333f, 1e-7f,  -0.0f,  42.0f,   0.5f,
-                                    9.0f, 8.0f,   7.0f,   6.0f,   5.0f,    4.0f};
+    const std::vector<float> rgb = {0.0f, 1.0f,   -2.5f, 1e-40f, 3.0e38f, 0.125f,
+                                    7.0f, 0.333f, 1e-7f, -0.0f,  42.0f,   0.5f,
+                                    9.0f, 8.0f,   7.0f,  6.0f,   5.0f,    4.0f};
     const std::string path = temp_path("rt.pfm");
     std::string err;
     ASSERT_TRUE(write_pfm(path, w, h, rgb.data(), &err)) << err;
@@ -148,9 +148,8 @@ TEST(ImagePfm, RejectsBadFiles) {
 
 TEST(ImagePng, WriteReadKnownSrgbCodes) {
     // 3 x 2; row 0 on top.
-    const std::vector<float> rgb = {0.0f,  0.5f,  1.0f,   2.0f, -1.0f, 0.18f, 0.001f, 0.214f,
-                                    0.04f, 0.25f, 0.75f, 0.9f, 0.01f, 0.02f, 0.03f,  1.0f,
-                                    1.0f,  0.0f};
+    const std::vector<float> rgb = {0.0f,  0.5f,  1.0f, 2.0f,  -1.0f, 0.18f, 0.001f, 0.214f, 0.04f,
+                                    0.25f, 0.75f, 0.9f, 0.01f, 0.02f, 0.03f, 1.0f,   1.0f,   0.0f};
     const std::string path = temp_path("known.png");
     std::string err;
     ASSERT_TRUE(write_png(path, 3, 2, rgb.data(), &err)) << err;
@@ -185,15 +184,15 @@ TEST(ImagePng, ReportsErrors) {
 // ---- tiling -------------------------------------------------------------------------------
 
 TEST(ImageTile, GridWithGapsAndCellPadding) {
-    const std::vector<float> a(2 * 2 * 3, 0.5f);  // 2 x 2
+    const std::vector<float> a(2 * 2 * 3, 0.5f);         // 2 x 2
     const std::vector<float> b = {0.25f, 0.25f, 0.25f};  // 1 x 1
-    const std::vector<float> c(2 * 1 * 3, 1.0f);  // 2 x 1
+    const std::vector<float> c(2 * 1 * 3, 1.0f);         // 2 x 1
     const std::array<float, 3> gap = {1, 0, 0};
     int w = 0, h = 0;
     std::vector<float> sheet;
     std::string err;
-    ASSERT_TRUE(tile_images({{2, 2, a.data()}, {1, 1, b.data()}, {2, 1, c.data()}}, 2, 1, gap,
-                            &w, &h, &sheet, &err))
+    ASSERT_TRUE(tile_images({{2, 2, a.data()}, {1, 1, b.data()}, {2, 1, c.data()}}, 2, 1, gap, &w,
+                            &h, &sheet, &err))
         << err;
     // Two columns of 2-pixel cells and a 1-pixel gap: 5 wide; two rows: 5 high.
     ASSERT_EQ(w, 5);
@@ -217,8 +216,8 @@ TEST(ImageTile, SideBySidePng) {
     const std::vector<float> a(4 * 3 * 3, 0.5f);
     const std::string path = temp_path("sheet.png");
     std::string err;
-    ASSERT_TRUE(write_side_by_side(path, {{4, 3, a.data()}, {4, 3, a.data()}, {4, 3, a.data()}},
-                                   3, 2, {0, 0, 0}, &err))
+    ASSERT_TRUE(write_side_by_side(path, {{4, 3, a.data()}, {4, 3, a.data()}, {4, 3, a.data()}}, 3,
+                                   2, {0, 0, 0}, &err))
         << err;
     int w = 0, h = 0;
     std::vector<uint8_t> codes;

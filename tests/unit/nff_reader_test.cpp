@@ -1,6 +1,8 @@
 // NFF reader: every rejected input names its line and its problem, valid scenes come out with
 // the documented rules (materials, SPD light intensity, ear clipping, cone tessellation), and
 // the shipped paper and SPD scenes read with their published counts.
+#include "nff_reader.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,8 +10,6 @@
 #include <cstdlib>
 #include <random>
 #include <string>
-
-#include "nff_reader.h"
 
 namespace lmm::nff {
 namespace {
@@ -29,7 +29,9 @@ std::string source_dir() {
     return file.substr(0, at);
 }
 
-std::string scene_path(const std::string& name) { return source_dir() + "/demo/scenes/" + name; }
+std::string scene_path(const std::string& name) {
+    return source_dir() + "/demo/scenes/" + name;
+}
 
 // Reads `text`, expects it to fail on `line` with a message containing `words`.
 void expect_error(const std::string& text, int line, const std::string& words,
@@ -52,14 +54,22 @@ NffScene read_ok(const std::string& text) {
     return scene;
 }
 
-Float3 sub(Float3 a, Float3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Float3 sub(Float3 a, Float3 b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 Float3 cross(Float3 a, Float3 b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-float dot(Float3 a, Float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-float length(Float3 a) { return std::sqrt(dot(a, a)); }
+float dot(Float3 a, Float3 b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+float length(Float3 a) {
+    return std::sqrt(dot(a, a));
+}
 // Twice-area vector of a triangle, along its right-handed normal.
-Float3 area2(const Triangle& t) { return cross(sub(t.v[1], t.v[0]), sub(t.v[2], t.v[0])); }
+Float3 area2(const Triangle& t) {
+    return cross(sub(t.v[1], t.v[0]), sub(t.v[2], t.v[0]));
+}
 
 // ---- errors -------------------------------------------------------------------------------
 
@@ -73,9 +83,13 @@ TEST(NffErrors, EmptyFile) {
     expect_error("# only a comment\n\n   \n", 3, "empty file");
 }
 
-TEST(NffErrors, NoPrimitives) { expect_error(head + "l 1 1 1\n", 9, "no primitives"); }
+TEST(NffErrors, NoPrimitives) {
+    expect_error(head + "l 1 1 1\n", 9, "no primitives");
+}
 
-TEST(NffErrors, MissingViewBlock) { expect_error(material + "s 0 0 0 1\n", 2, "missing 'v'"); }
+TEST(NffErrors, MissingViewBlock) {
+    expect_error(material + "s 0 0 0 1\n", 2, "missing 'v'");
+}
 
 TEST(NffErrors, ViewBlockOutOfOrder) {
     expect_error("v\nat 0 0 0\nfrom 0 0 5\n", 2, "expected 'from'");
@@ -85,9 +99,13 @@ TEST(NffErrors, FileEndsInsideViewBlock) {
     expect_error("v\nfrom 0 0 5\nat 0 0 0\n", 3, "file ends inside the 'v' block");
 }
 
-TEST(NffErrors, SecondViewBlock) { expect_error(head + view, 9, "second 'v' block"); }
+TEST(NffErrors, SecondViewBlock) {
+    expect_error(head + view, 9, "second 'v' block");
+}
 
-TEST(NffErrors, UnknownKeyword) { expect_error(head + "q 1 2 3\n", 9, "unknown keyword 'q'"); }
+TEST(NffErrors, UnknownKeyword) {
+    expect_error(head + "q 1 2 3\n", 9, "unknown keyword 'q'");
+}
 
 TEST(NffErrors, PrimitiveBeforeMaterial) {
     expect_error(view + "s 0 0 0 1\n", 8, "before any 'f' material");
@@ -186,8 +204,7 @@ TEST(NffErrors, MaterialIndexOverflow) {
     // The default limit is what a uint32_t index holds; a lowered one reaches the same check.
     NffLimits limits;
     limits.max_materials = 2;
-    expect_error(head + material + material + "s 0 0 0 1\n", 10, "material index overflow",
-                 limits);
+    expect_error(head + material + material + "s 0 0 0 1\n", 10, "material index overflow", limits);
 }
 
 TEST(NffErrors, PrimitiveAndVertexIndexOverflow) {
@@ -248,19 +265,20 @@ TEST(NffErrors, CorruptedInputNeverCrashes) {
 // ---- valid input --------------------------------------------------------------------------
 
 TEST(NffRead, SceneRoundTrip) {
-    const std::string text = "# a comment line\n"
-                             "b 0.1 0.2 0.3\n" +
-                             view +
-                             "l 1 2 3\n"
-                             "l 4 5 6 0.5 0.6 0.7\n"
-                             "l 7 8 9\n"
-                             "f 1 0 0 0.5 0.25 10 0 1\n"
-                             "s 1 2 3 0.5\n"
-                             "p 3\n0 0 0\n1 0 0\n0 1 0\n"
-                             "f 0 1 0 0.7 0.3 20 0.6 1.5\n"
-                             "p 4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
-                             "pp 3\n0 0 1 0 0 1\n1 0 1 0 0 1\n0 1 1 0 0 1\n"
-                             "s 0 0 0 0\n";
+    const std::string text =
+        "# a comment line\n"
+        "b 0.1 0.2 0.3\n" +
+        view +
+        "l 1 2 3\n"
+        "l 4 5 6 0.5 0.6 0.7\n"
+        "l 7 8 9\n"
+        "f 1 0 0 0.5 0.25 10 0 1\n"
+        "s 1 2 3 0.5\n"
+        "p 3\n0 0 0\n1 0 0\n0 1 0\n"
+        "f 0 1 0 0.7 0.3 20 0.6 1.5\n"
+        "p 4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
+        "pp 3\n0 0 1 0 0 1\n1 0 1 0 0 1\n0 1 1 0 0 1\n"
+        "s 0 0 0 0\n";
     const NffScene s = read_ok(text);
     EXPECT_FLOAT_EQ(s.background.y, 0.2f);
     EXPECT_FLOAT_EQ(s.camera.from.z, 5.0f);
