@@ -45,9 +45,11 @@ Status scene_validate(const SceneDesc& s, Diagnostic* diag) {
         if (!finite3(m.colour) || !finite(m.kd) || !finite(m.ks) || !finite(m.shine) ||
             !finite(m.t) || !finite(m.ior))
             return fail(diag, Status::invalid_argument, "material %u: not a finite number", i);
-        if (m.kd < 0 || m.ks < 0 || m.shine < 0 || m.t < 0 || m.t > 1 || !(m.ior > 0))
+        // The SPD writes ior 0 for opaque materials: ior matters only where T > 0.
+        if (m.kd < 0 || m.ks < 0 || m.shine < 0 || m.t < 0 || m.t > 1 || (m.t > 0 && !(m.ior > 0)))
             return fail(diag, Status::invalid_argument,
-                        "material %u: needs kd, ks, shine >= 0, 0 <= T <= 1, ior > 0", i);
+                        "material %u: needs kd, ks, shine >= 0, 0 <= T <= 1, ior > 0 where T > 0",
+                        i);
     }
     for (uint32_t i = 0; i < s.sphere_count; ++i) {
         const Sphere& p = s.spheres[i];
