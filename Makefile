@@ -23,7 +23,7 @@ LIB_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) $(LIB_WARN) -fno-exceptions -fno-rt
 HOST_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) -Wall -Wextra -Ilib/include -Idemo
 
 LIB_SRC   := $(wildcard lib/src/*.cpp lib/src/build/*.cpp) $(wildcard ports/$(PORT)/*.cpp)
-HOST_SRC  := $(filter-out demo/main.cpp,$(wildcard demo/*.cpp))
+HOST_SRC  := $(filter-out demo/main.cpp demo/sheet.cpp,$(wildcard demo/*.cpp))
 TEST_SRC  := $(wildcard tests/unit/*.cpp)
 BENCH_SRC := $(wildcard tests/bench/*.cpp)
 
@@ -35,6 +35,7 @@ BENCH_OBJ := $(BENCH_SRC:%.cpp=$(BUILD)/%.o)
 LIBLMM    := $(BUILD)/liblmm.a
 LIBHOST   := $(BUILD)/liblmm_host.a
 DEMO      := $(BUILD)/lmm-demo
+SHEET     := $(BUILD)/lmm-sheet
 TESTS     := $(BUILD)/lmm-tests
 BENCH     := $(BUILD)/lmm-bench
 FIGURES   ?= out/figures
@@ -47,7 +48,7 @@ setup:
 	@bash $(SETUP)
 
 demo: setup
-	@$(MAKE) --no-print-directory $(DEMO)
+	@$(MAKE) --no-print-directory $(DEMO) $(SHEET)
 	@bash demo/render_figures.sh $(DEMO) $(FIGURES)
 
 test: setup
@@ -77,6 +78,8 @@ $(LIBHOST): $(HOST_OBJ)
 	$(AR) rcs $@ $^
 $(DEMO): $(BUILD)/demo/main.o $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread -o $@
+$(SHEET): $(BUILD)/demo/sheet.o $(LIBHOST) $(LIBLMM)
+	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread -o $@
 $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lgtest -lpng -pthread -o $@
 $(BENCH): $(BENCH_OBJ) $(LIBHOST) $(LIBLMM)
@@ -85,4 +88,4 @@ $(BENCH): $(BENCH_OBJ) $(LIBHOST) $(LIBLMM)
 clean:
 	rm -rf $(BUILD)
 
--include $(LIB_OBJ:.o=.d) $(HOST_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d) $(BUILD)/demo/main.d
+-include $(LIB_OBJ:.o=.d) $(HOST_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d) $(BUILD)/demo/main.d $(BUILD)/demo/sheet.d
