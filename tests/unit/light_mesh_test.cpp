@@ -1,0 +1,270 @@
+// The light mesh (SPEC section 3, lmm/light_mesh.h): 8-bit quantization rounds half up, the
+// stored node set is sparse and holds exactly the usable nodes (farther than eps and within r
+// of a surface), stored visibility is the transmittance from the node to the light, and the
+// size query and parameter checks behave as documented.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+// geom/distance.h uses SceneDesc without including lmm/scene.h (reported): include it first.
+#include "lmm/scene.h"
+// (keep the order above)
+#include "geom/distance.h"
+#include "geom/grid_data.h"
+#include "geom/light_mesh_data.h"
+#include "kernels/intersect.h"
+#include "port.h"
+#include "test_support.h"
+
+namespace lmm {
+namespace {
+
+using detail::Vec3;
+namespace num = detail::num;
+
+// SPEC: q = floor(255 v + 0.5), round half up; T = 0.7 gives the exact tie 255 * 0.7 = 178.5,
+// which must round up to 179 in every number type (the float product 0.7f * 255 is 178.4999).
+TEST(LightMeshQuantize, TieOfSevenTenthsRoundsUp) {
+    EXPECT_EQ(detail::quantize_visibility<double>(0.7), 179.0);
+    EXPECT_EQ(detail::quantize_visibility<float>(0.7f), 179.0f);
+    const port::Real q = detail::quantize_visibility<port::Real>(port::Real(0.7f));
+    for (int k = 0; k < num::lanes<port::Real>; ++k) EXPECT_EQ(num::lane(q, k), 179.0f);
+    // The ends of the range, and T^2 = 0.49 (124.95 -> 125).
+    EXPECT_EQ(detail::quantize_visibility<double>(0.0), 0.0);
+    EXPECT_EQ(detail::quantize_visibility<double>(1.0), 255.0);
+    EXPECT_EQ(detail::quantize_visibility<float>(1.0f), 255.0f);
+    EXPECT_EQ(detail::quantize_visibility<double>(0.7 * 0.7), 125.0);
+}
+
+// |q / 255 - v| <= half a step (plus 1e-6 for the documented tie bias) over [0, 1], including
+// every exact tie (k + 0.5) / 255, in double and float.
+TEST(LightMeshQuantize, ErrorIsAtMostHalfAStep) {
+    const double bound = 0.5 / 255 + 1e-6;
+    std::vector<double> vs;
+    for (int i = 0; i <= 100000; ++i) vs.push_back(i / 100000.0);
+    for (int k = 0; k < 255; ++k) vs.push_back((k + 0.5) / 255.0);
+    for (double v : vs) {
+        const double qd = detail::quantize_visibility<double>(v);
+        const float qf = detail::quantize_visibility<float>(float(v));
+        ASSERT_LE(std::fabs(qd / 255 - v), bound) << "v = " << v;
+        ASSERT_LE(std::fabs(double(qf) / 255 - double(float(v))), bound) << "v = " << v;
+        ASSERT_GE(qd, 0.0);
+        ASSERT_LE(qd, 255.0);
+        ASSERT_EQ(qd, std::floor(qd));
+    }
+}
+
+// One built light mesh of fig1.nff (h = 0.05, kI = 2) on the reference path, shared by the
+// tests below (building it is the expensive part).
+class Fig1Mesh : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        st_ = new State;
+        if (!test::load_scene("fig1.nff", &st_->nff)) return;
+        st_->scene = st_->nff.desc();
+        if (!test::build_grid(st_->scene, Precision::f64, &st_->grid)) return;
+        st_->ok = bool(test::build_mesh(st_->scene, st_->grid.grid, 0.05f, 2.0f, Path::reference,
+                                        &st_->mesh));
+    }
+    static void TearDownTestSuite() {
+        delete st_;
+        st_ = nullptr;
+    }
+    void SetUp() override { ASSERT_TRUE(st_ && st_->ok) << "fig1 light mesh did not build"; }
+
+    struct State {
+        nff::NffScene nff;
+        SceneDesc scene;
+        test::BuiltGrid grid;
+        test::BuiltMesh mesh;
+        bool ok = false;
+    };
+    static State* st_;
+
+    struct Node {
+        int32_t i, j, k;
+        uint32_t index;
+    };
+    // Every stored node with its lattice coordinates, from the brick masks.
+    static std::vector<Node> stored_nodes(const detail::LightMeshData<double>& m) {
+        std::vector<Node> out;
+        for (uint32_t ub = 0; ub < m.bricks; ++ub) {
+            const int32_t* bc = m.brick_coord + 3 * ub;
+            uint32_t at = m.node_first[ub];
+            for (int nb = 0; nb < 64; ++nb)
+                if ((m.node_mask[ub] >> nb) & 1)
+                    out.push_back({4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3),
+                                   4 * bc[2] + (nb >> 4), at++});
+        }
+        return out;
+    }
+    static std::vector<Node> sample(const std::vector<Node>& all, size_t n, uint32_t seed) {
+        std::mt19937 rng(seed);
+        std::uniform_int_distribution<size_t> pick(0, all.size() - 1);
+        std::vector<Node> s;
+        for (size_t k = 0; k < n; ++k) s.push_back(all[pick(rng)]);
+        return s;
+    }
+};
+Fig1Mesh::State* Fig1Mesh::st_ = nullptr;
+
+TEST_F(Fig1Mesh, StorageIsAtMostAFifthOfTheDenseLattice) {
+    const LightMesh& m = st_->mesh.mesh;
+    EXPECT_EQ(m.light_count, 1u);
+    EXPECT_EQ(m.dense_nodes, uint64_t(m.dims[0]) * m.dims[1] * m.dims[2]);
+    EXPECT_EQ(m.dense_bytes, m.dense_nodes * m.light_count);
+    EXPECT_GT(m.stored_nodes, 0u);
+    EXPECT_LE(double(m.bytes), 0.2 * double(m.dense_bytes))
+        << m.bytes << " bytes stored, dense lattice " << m.dense_bytes << "; " << m.stored_nodes
+        << " node bytes in " << m.brick_count << " bricks";
+    std::printf("fig1 h=0.05 kI=2: %zu bytes stored, %zu dense (%.1f %%), %llu of %llu nodes\n",
+                m.bytes, m.dense_bytes, 100.0 * double(m.bytes) / double(m.dense_bytes),
+                static_cast<unsigned long long>(m.stored_nodes),
+                static_cast<unsigned long long>(m.dense_nodes));
+}
+
+// Each stored node is usable: its distance to the nearest surface (brute force over every
+// primitive, geom/distance.h) is in (eps, r]. Lookup by lattice coordinates finds it again.
+TEST_F(Fig1Mesh, StoredNodesAreWithinRAndFartherThanEps) {
+    const auto& g = detail::grid_data<double>(st_->grid.grid.data);
+    const auto& m = detail::light_mesh_data<double>(st_->mesh.mesh.data);
+    const std::vector<Node> all = stored_nodes(m);
+    ASSERT_EQ(all.size(), st_->mesh.mesh.stored_nodes);
+    EXPECT_DOUBLE_EQ(m.r, 2.0 * double(0.05f));
+    for (const Node& n : sample(all, 2000, 2024)) {
+        ASSERT_EQ(m.find(n.i, n.j, n.k), int64_t(n.index));
+        const Vec3<double> x = m.node(n.i, n.j, n.k);
+        double d = std::numeric_limits<double>::max();
+        for (uint32_t p = 0; p < g.prim_count; ++p)
+            d = std::min(d, detail::distance_to_prim(g, st_->scene, g.prims[p], x));
+        EXPECT_GT(d, m.eps) << "node (" << n.i << "," << n.j << "," << n.k << ")";
+        EXPECT_LE(d, m.r) << "node (" << n.i << "," << n.j << "," << n.k << ")";
+    }
+}
+
+// A node's byte is the quantized transmittance of the straight segment node -> light, found
+// here by brute force over every primitive (product of T over all crossings, 0 if opaque).
+TEST_F(Fig1Mesh, NodeVisibilityIsTheTransmittanceToTheLight) {
+    const auto& g = detail::grid_data<double>(st_->grid.grid.data);
+    const auto& m = detail::light_mesh_data<double>(st_->mesh.mesh.data);
+    const Float3 lp = st_->scene.lights[0].position;
+    const Vec3<double> light(lp.x, lp.y, lp.z);
+    int dark = 0, lit = 0, partial = 0;
+    for (const Node& n : sample(stored_nodes(m), 2000, 7)) {
+        const Vec3<double> x = m.node(n.i, n.j, n.k);
+        const Vec3<double> to = light - x;
+        const double dist = detail::length(to);
+        const Vec3<double> dir = to * (1.0 / dist);
+        double v = 1;
+        for (uint32_t p = 0; p < g.prim_count; ++p) {
+            const detail::Roots<double> r = detail::intersect(g.prims[p], g.poly2d, x, dir);
+            if (r.m0 && r.t0 > 0 && r.t0 < dist) v *= g.prims[p].transmit;
+            if (r.m1 && r.t1 > 0 && r.t1 < dist) v *= g.prims[p].transmit;
+        }
+        const double want = detail::quantize_visibility<double>(v);
+        const int got = m.q[size_t(n.index) * m.lights];
+        EXPECT_EQ(got, int(want)) << "node (" << n.i << "," << n.j << "," << n.k << "), v = " << v;
+        dark += got == 0, lit += got == 255, partial += got > 0 && got < 255;
+    }
+    // The sample must contain shadow, light and the semitransparent sphere's half shadow.
+    EXPECT_GT(dark, 0);
+    EXPECT_GT(lit, 0);
+    EXPECT_GT(partial, 0);
+}
+
+class LightMeshApi : public ::testing::Test {
+protected:
+    void SetUp() override {
+        ASSERT_TRUE(test::load_scene("fig1.nff", &nff));
+        scene = nff.desc();
+        ASSERT_TRUE(test::build_grid(scene, Precision::f32, &grid));
+    }
+    nff::NffScene nff;
+    SceneDesc scene;
+    test::BuiltGrid grid;
+};
+
+TEST_F(LightMeshApi, SizeQueryIsExactAndTheTailUntouched) {
+    LightMeshParams lp;
+    lp.h = 0.15f, lp.ki = 2.0f;
+    size_t n = 0;
+    Diagnostic d;
+    ASSERT_EQ(light_mesh_required_bytes(scene, grid.grid, lp, &n, &d), Status::ok) << d.message;
+    {
+        test::CanaryBuffer buf(n - 1);
+        LightMesh m;
+        Diagnostic dd;
+        EXPECT_EQ(light_mesh_init(scene, grid.grid, lp, buf.data(), n - 1, &m, &dd),
+                  Status::buffer_too_small);
+        EXPECT_EQ(dd.bytes_needed, n);
+        EXPECT_STRNE(dd.message, "");
+        EXPECT_TRUE(buf.tail_intact());
+    }
+    {
+        test::CanaryBuffer buf(n + 8);
+        LightMesh m;
+        Diagnostic dd;
+        EXPECT_EQ(light_mesh_init(scene, grid.grid, lp, buf.data() + 8, n, &m, &dd),
+                  Status::misaligned);
+        EXPECT_STRNE(dd.message, "");
+    }
+    test::CanaryBuffer buf(n);
+    LightMesh m;
+    ASSERT_EQ(light_mesh_init(scene, grid.grid, lp, buf.data(), n, &m, &d), Status::ok)
+        << d.message;
+    EXPECT_EQ(m.bytes, n);
+    EXPECT_TRUE(buf.tail_intact()) << "light_mesh_init wrote past its " << n << " bytes";
+    ASSERT_EQ(light_mesh_compute(scene, grid.grid, m, Path::simd, 0, m.brick_count, &d),
+              Status::ok)
+        << d.message;
+    EXPECT_TRUE(buf.tail_intact()) << "light_mesh_compute wrote past its " << n << " bytes";
+    // Bricks beyond the mesh, and a reference compute on a float grid, are refused.
+    Diagnostic dd;
+    EXPECT_EQ(light_mesh_compute(scene, grid.grid, m, Path::simd, 0, m.brick_count + 1, &dd),
+              Status::out_of_range);
+    EXPECT_EQ(light_mesh_compute(scene, grid.grid, m, Path::reference, 0, 1, &dd),
+              Status::invalid_argument);
+}
+
+TEST_F(LightMeshApi, BadHOrKiIsRejectedByName) {
+    struct Case {
+        float h, ki;
+        const char* names;
+    };
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const Case& c : {Case{0.0f, 2.0f, "h"}, Case{-1.0f, 2.0f, "h"}, Case{nan, 2.0f, "h"},
+                          Case{inf, 2.0f, "h"}, Case{0.15f, 0.0f, "kI"},
+                          Case{0.15f, 4.5f, "kI"}, Case{0.15f, nan, "kI"},
+                          Case{0.15f, -1.0f, "kI"}}) {
+        LightMeshParams lp;
+        lp.h = c.h, lp.ki = c.ki;
+        const std::string what = std::string("h = ") + std::to_string(c.h) +
+                                 ", kI = " + std::to_string(c.ki);
+        // The message names the parameter: "h =" or "kI" (not just any letter h).
+        const std::string key = std::string(c.names) == "h" ? "h =" : "kI";
+        size_t n = 0;
+        Diagnostic d;
+        EXPECT_EQ(light_mesh_required_bytes(scene, grid.grid, lp, &n, &d),
+                  Status::invalid_argument)
+            << what;
+        EXPECT_NE(std::string(d.message).find(key), std::string::npos)
+            << what << ": message \"" << d.message << "\"";
+        test::CanaryBuffer buf(1 << 16);
+        LightMesh m;
+        Diagnostic d2;
+        EXPECT_EQ(light_mesh_init(scene, grid.grid, lp, buf.data(), buf.size(), &m, &d2),
+                  Status::invalid_argument)
+            << what;
+        EXPECT_NE(std::string(d2.message).find(key), std::string::npos)
+            << what << ": message \"" << d2.message << "\"";
+    }
+}
+
+}  // namespace
+}  // namespace lmm
