@@ -94,7 +94,8 @@ protected:
     static std::vector<Node> stored_nodes(const detail::LightMeshData<double>& m) {
         std::vector<Node> out;
         for (uint32_t ub = 0; ub < m.bricks; ++ub) {
-            const int32_t* bc = m.brick_coord + 3 * ub;
+            int32_t bc[3];
+            m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
             uint32_t at = m.node_first[ub];
             for (int nb = 0; nb < 64; ++nb)
                 if ((m.node_mask[ub] >> nb) & 1)

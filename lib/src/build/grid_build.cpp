@@ -276,6 +276,8 @@ Prim<S> prepare(const SceneDesc& s, const SourcePrim& sp, S* poly2d, uint32_t& p
         }
     }
     p.transmit = S(s.materials[p.material].t);
+    p.lo = v3<S>(sp.box.lo[0], sp.box.lo[1], sp.box.lo[2]);
+    p.hi = v3<S>(sp.box.hi[0], sp.box.hi[1], sp.box.hi[2]);
     return p;
 }
 

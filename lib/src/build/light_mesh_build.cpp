@@ -74,6 +74,13 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
         c0[k] = std::max(c0[k], 0);
         c1[k] = std::min(c1[k], g.res[k] - 1);
     }
+    // The brick's nodes span [blo, bhi]; a primitive farther than r from that box (or, when
+    // planar, from its plane at every corner) cannot mark any of them.
+    Vec3<S> blo = L.origin + Vec3<S>(L.h * S(n0[0]), L.h * S(n0[1]), L.h * S(n0[2]));
+    Vec3<S> bhi = L.origin + Vec3<S>(L.h * S(n1[0]), L.h * S(n1[1]), L.h * S(n1[2]));
+    // Pruning keeps a relative margin so that nodes at exactly r (lattice planes through
+    // faces) are decided by the exact distance, as without pruning.
+    const S reach_r = L.r * S(1.001);
     S dmin[64];
     for (S& d : dmin) d = std::numeric_limits<S>::max();
     bool any = false;
@@ -83,6 +90,20 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t it = g.cell_start[c]; it < g.cell_start[c + 1]; ++it) {
                     const Prim<S>& p = g.prims[g.items[it]];
+                    S gap2 = S(0);
+                    for (int a = 0; a < 3; ++a) {
+                        const S e = std::max(std::max(p.lo[a] - bhi[a], blo[a] - p.hi[a]), S(0));
+                        gap2 += e * e;
+                    }
+                    if (gap2 > reach_r * reach_r) continue;
+                    if (p.kind == prim_polygon || p.kind == prim_triangle) {
+                        const Vec3<S> nrm = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
+                        const S off = p.kind == prim_polygon ? p.b.x : dot(nrm, p.a);
+                        const Vec3<S> mid = (blo + bhi) * S(0.5), half = (bhi - blo) * S(0.5);
+                        const S reach = half.x * std::fabs(nrm.x) + half.y * std::fabs(nrm.y) +
+                                        half.z * std::fabs(nrm.z);
+                        if (std::fabs(dot(nrm, mid) - off) > reach + reach_r) continue;
+                    }
                     any = true;
                     for (int32_t k = n0[2]; k <= n1[2]; ++k)
                         for (int32_t j = n0[1]; j <= n1[1]; ++j)
@@ -115,7 +136,7 @@ void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
 
 struct Sizes {
     uint64_t bricks = 0, nodes = 0;
-    size_t off_bits, off_rank, off_mask, off_first, off_coord, off_q, total;
+    size_t off_bits, off_rank, off_mask, off_first, off_coord, off_uniform, off_q, total;
 };
 
 template <class S>
@@ -128,7 +149,8 @@ Sizes layout(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nod
     z.off_rank = at, at = align_up(at + 4 * words);
     z.off_mask = at, at = align_up(at + 8 * bricks);
     z.off_first = at, at = align_up(at + 4 * bricks);
-    z.off_coord = at, at = align_up(at + 12 * bricks);
+    z.off_coord = at, at = align_up(at + 4 * bricks);
+    z.off_uniform = at, at = align_up(at + 4 * bricks);
     z.off_q = at, at = align_up(at + size_t(nodes) * lights);
     z.total = at;
     return z;
@@ -171,8 +193,10 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     auto* brick_rank = reinterpret_cast<uint32_t*>(base + z.off_rank);
     auto* node_mask = reinterpret_cast<uint64_t*>(base + z.off_mask);
     auto* node_first = reinterpret_cast<uint32_t*>(base + z.off_first);
-    auto* coord = reinterpret_cast<int32_t*>(base + z.off_coord);
+    auto* coord = reinterpret_cast<uint32_t*>(base + z.off_coord);
     auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
+    auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
+    std::memset(uniform, 0, 4 * size_t(bricks));
     const uint64_t words = (L.bricks_dense + 63) / 64;
     std::memset(brick_bits, 0, 8 * words);
     uint32_t ub = 0, first = 0;
@@ -181,7 +205,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
         brick_bits[b >> 6] |= uint64_t(1) << (b & 63);
         node_mask[ub] = m;
         node_first[ub] = first;
-        coord[3 * ub] = bi, coord[3 * ub + 1] = bj, coord[3 * ub + 2] = bk;
+        coord[ub] = uint32_t(b);
         first += uint32_t(__builtin_popcountll(m));
         ++ub;
     });
@@ -201,7 +225,8 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->brick_rank = brick_rank;
     d->node_mask = node_mask;
     d->node_first = node_first;
-    d->brick_coord = coord;
+    d->brick_index = coord;
+    d->brick_class = uniform;
     d->q = q;
 
     LightMesh r;

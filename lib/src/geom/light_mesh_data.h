@@ -14,16 +14,36 @@ struct LightMeshData {
     const uint32_t* brick_rank;   // used bricks before each 64-bit word of brick_bits
     const uint64_t* node_mask;    // per used brick: which of its 64 nodes are stored
     const uint32_t* node_first;   // per used brick: index of its first stored node
-    const int32_t* brick_coord;   // per used brick: (bi, bj, bk)
+    const uint32_t* brick_index;  // per used brick: its index in the dense brick order
+    // Per used brick, a class word: its nodes fall into class A (the bytes of its first stored
+    // node) and class B (all others). Bits 0-11: box of A, bits 12-23: box of B (each lo i, j,
+    // k then hi i, j, k within the brick, 2 bits apiece); bits 24-29: stored index of B's first
+    // node; bit 30: every B node has the same bytes; bit 31: B is empty.
+    uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
 
-    /// Index of the stored node (i, j, k), or -1. Inputs are within dims.
-    int64_t find(int32_t i, int32_t j, int32_t k) const {
-        const uint32_t b = uint32_t(((k >> 2) * bdims[1] + (j >> 2)) * bdims[0] + (i >> 2));
+    /// Brick coordinates of used brick ub.
+    void brick_xyz(uint32_t ub, int32_t* bi, int32_t* bj, int32_t* bk) const {
+        const uint32_t b = brick_index[ub];
+        *bi = int32_t(b % uint32_t(bdims[0]));
+        *bj = int32_t((b / uint32_t(bdims[0])) % uint32_t(bdims[1]));
+        *bk = int32_t(b / (uint32_t(bdims[0]) * uint32_t(bdims[1])));
+    }
+
+    /// Index of the used brick (bi, bj, bk), or -1. Inputs are within bdims.
+    int64_t find_brick(int32_t bi, int32_t bj, int32_t bk) const {
+        const uint32_t b = uint32_t((bk * bdims[1] + bj) * bdims[0] + bi);
         const uint64_t word = brick_bits[b >> 6];
         const uint64_t bit = uint64_t(1) << (b & 63);
         if (!(word & bit)) return -1;
-        const uint32_t ub = brick_rank[b >> 6] + uint32_t(__builtin_popcountll(word & (bit - 1)));
+        return int64_t(brick_rank[b >> 6]) + __builtin_popcountll(word & (bit - 1));
+    }
+
+    /// Index of the stored node (i, j, k), or -1. Inputs are within dims.
+    int64_t find(int32_t i, int32_t j, int32_t k) const {
+        const int64_t found = find_brick(i >> 2, j >> 2, k >> 2);
+        if (found < 0) return -1;
+        const uint32_t ub = uint32_t(found);
         const uint32_t nb = uint32_t((((k & 3) * 4) + (j & 3)) * 4 + (i & 3));
         const uint64_t m = node_mask[ub];
         const uint64_t nbit = uint64_t(1) << nb;

@@ -22,6 +22,7 @@ struct Prim {
     //           dominant normal axis at poly2d[2*first ...], count of them
     // box:      a = min, b = max
     Vec3<S> a, b, c;
+    Vec3<S> lo, hi;  // bounding box
     S c2;
     S transmit;  // material T: 0 for an opaque surface
     uint32_t kind;

@@ -2,10 +2,19 @@
 // interpolation set D(P) of a shaded point (algorithm Psi of the paper) with its mean node
 // visibility per light. The node segment tests of one point form a packet (lanes = nodes).
 //
-// Exact shortcut: when every candidate node (steps 1-2 passed) stores the same byte for every
-// light, the mean over D(P) does not depend on which nodes step 3 drops, so the first visible
-// node settles it; vbar is then q / 255, bit for bit the literal sum / (255 m).
+// Exact shortcuts (RenderParams::lmm_shortcuts; a test holds them to the literal pictures):
+// - Uniform candidates: when every candidate node (steps 1-2 passed) stores the same byte for
+//   every light, the mean over D(P) does not depend on which nodes step 3 drops, so the first
+//   visible node settles it; vbar is then q / 255, bit for bit the literal sum / (255 m).
+// - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
+//   bounding box meets that ball can block it; they are gathered once per point and the node
+//   packets are tested against them alone, with no grid walk. P's own primitive cannot hide a
+//   node in front of its tangent plane when it is planar (flat shaded) or when P is on the
+//   outside of a convex solid (sphere, box), so it is left out then. With no near primitive,
+//   every candidate is visible and no segment is tested at all.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
 #include "lmm/config.h"
@@ -21,6 +30,9 @@ inline Real lane_ids() {
     return num::load<Real>(ids);
 }
 
+template <class S>
+void brick_summary(LightMeshData<S>& m, uint32_t ub, int n);
+
 template <class Real, class S = num::Scalar<Real>>
 void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMeshData<S>& m,
                                uint32_t b0, uint32_t b1) {
@@ -29,7 +41,8 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
     uint32_t index[64];
     const Real ids = lane_ids<Real>();
     for (uint32_t ub = b0; ub < b1; ++ub) {
-        const int32_t* bc = m.brick_coord + 3 * ub;
+        int32_t bc[3];
+        m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
         const uint64_t mask = m.node_mask[ub];
         int n = 0;
         for (int nb = 0; nb < 64; ++nb) {
@@ -56,12 +69,156 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                     m.q[size_t(index[base + k]) * m.lights + li] = uint8_t(qs[k]);
             }
         }
+        brick_summary(m, ub, n);
     }
+}
+
+/// Fills the class summary of used brick ub (n stored nodes) from its bytes.
+template <class S>
+void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
+    const size_t L = m.lights;
+    const uint8_t* q = m.q + size_t(m.node_first[ub]) * L;
+    auto same = [&](int a, int b) {
+        for (size_t li = 0; li < L; ++li)
+            if (q[size_t(a) * L + li] != q[size_t(b) * L + li]) return false;
+        return true;
+    };
+    int lo[2][3] = {{4, 4, 4}, {4, 4, 4}}, hi[2][3] = {{-1, -1, -1}, {-1, -1, -1}};
+    int first_b = -1;
+    bool b_uniform = true;
+    const uint64_t mask = m.node_mask[ub];
+    int c = 0;
+    for (int nb = 0; nb < 64 && c < n; ++nb) {
+        if (!((mask >> nb) & 1)) continue;
+        const int cls = same(c, 0) ? 0 : 1;
+        if (cls == 1) {
+            if (first_b < 0) first_b = c;
+            else b_uniform = b_uniform && same(c, first_b);
+        }
+        const int at[3] = {nb & 3, (nb >> 2) & 3, nb >> 4};
+        for (int a = 0; a < 3; ++a)
+            lo[cls][a] = std::min(lo[cls][a], at[a]), hi[cls][a] = std::max(hi[cls][a], at[a]);
+        ++c;
+    }
+    uint32_t word = 0;
+    for (int cls = 0; cls < 2; ++cls)
+        for (int a = 0; a < 3; ++a) {
+            word |= uint32_t(hi[cls][0] < 0 ? 0 : lo[cls][a]) << (12 * cls + 2 * a);
+            word |= uint32_t(hi[cls][0] < 0 ? 0 : hi[cls][a]) << (12 * cls + 6 + 2 * a);
+        }
+    word |= uint32_t(first_b < 0 ? 0 : first_b) << 24;
+    word |= uint32_t(b_uniform ? 1 : 0) << 30;
+    word |= uint32_t(first_b < 0 ? 1 : 0) << 31;
+    m.brick_class[ub] = word;
+}
+
+/// Whether some node of the packed box (node indices within brick (bi, bj, bk)) could pass
+/// steps 1-2 for P: the box meets the ball and reaches in front of the tangent plane.
+template <class S>
+bool box_reachable(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n, int32_t bi,
+                   int32_t bj, int32_t bk, uint32_t box) {
+    auto at = [box](int k) { return int32_t((box >> (2 * k)) & 3u); };
+    const Vec3<S> b0 = lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2));
+    const Vec3<S> b1 = lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5));
+    const Vec3<S> far(n.x > S(0) ? b1.x : b0.x, n.y > S(0) ? b1.y : b0.y,
+                      n.z > S(0) ? b1.z : b0.z);
+    if (dot(far - P, n) <= lm.eps) return false;
+    S gap2 = S(0);
+    for (int a = 0; a < 3; ++a) {
+        const S e = P[a] < b0[a] ? b0[a] - P[a] : (P[a] > b1[a] ? P[a] - b1[a] : S(0));
+        gap2 += e * e;
+    }
+    return gap2 <= lm.r2;
+}
+
+/// Shortcut probe: when every brick the ball B(P, r) touches is uniform with one common value
+/// and no primitive can block a segment, one stored node in front of P (steps 1-2) settles
+/// D(P). Returns the common bytes when it finds such a node, else null (the caller then forms
+/// D(P) in full).
+template <class S>
+const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n,
+                             const int32_t lo[3], const int32_t hi[3]) {
+    const uint8_t* ref = nullptr;
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t ub = lm.find_brick(bi, bj, bk);
+                if (ub < 0) continue;
+                const uint32_t cls = lm.brick_class[ub];
+                const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+                const bool a = box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu);
+                const bool b = !(cls >> 31) && box_reachable(lm, P, n, bi, bj, bk, (cls >> 12) & 0xfffu);
+                if (a && b) return nullptr;
+                if (!a && !b) continue;
+                if (b && !((cls >> 30) & 1u)) return nullptr;
+                const uint8_t* q = a ? first : first + size_t((cls >> 24) & 63u) * lm.lights;
+                if (!ref) ref = q;
+                for (uint32_t li = 0; li < lm.lights; ++li)
+                    if (q[li] != ref[li]) return nullptr;
+            }
+    if (!ref) return nullptr;
+    // Nodes around the point half a radius in front of P are the likeliest to pass.
+    const Vec3<S> c = P + n * (S(0.5) * lm.r) - lm.origin;
+    const int32_t ci = int32_t(std::floor(c.x / lm.h + S(0.5)));
+    const int32_t cj = int32_t(std::floor(c.y / lm.h + S(0.5)));
+    const int32_t ck = int32_t(std::floor(c.z / lm.h + S(0.5)));
+    for (int32_t k = std::max(ck - 1, lo[2]); k <= std::min(ck + 1, hi[2]); ++k)
+        for (int32_t j = std::max(cj - 1, lo[1]); j <= std::min(cj + 1, hi[1]); ++j)
+            for (int32_t i = std::max(ci - 1, lo[0]); i <= std::min(ci + 1, hi[0]); ++i) {
+                const Vec3<S> dx = lm.node(i, j, k) - P;
+                if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) continue;
+                if (lm.find(i, j, k) >= 0) return ref;
+            }
+    return nullptr;
 }
 
 /// Candidate nodes of a point are at most (2 kI + 1)^3 (the lattice points of a cube of edge
 /// 2r).
 constexpr int max_candidates = 9 * 9 * 9;
+
+/// At most this many near primitives are gathered; a point with more walks the grid instead.
+constexpr int max_near = 32;
+
+/// Indices of the primitives other than `own` (when own cannot block) whose bounding boxes
+/// meet the ball B(P, radius). Returns -1 when there are more than max_near.
+template <class S>
+int near_primitives(const GridData<S>& g, const Vec3<S>& P, S radius, uint32_t own,
+                    bool own_blocks, uint32_t* out) {
+    int32_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = int32_t(std::floor((P[a] - radius - g.bmin[a]) * g.inv_cell[a]));
+        hi[a] = int32_t(std::floor((P[a] + radius - g.bmin[a]) * g.inv_cell[a]));
+        lo[a] = lo[a] < 0 ? 0 : lo[a];
+        hi[a] = hi[a] > g.res[a] - 1 ? g.res[a] - 1 : hi[a];
+    }
+    const S r2 = radius * radius;
+    int n = 0;
+    for (int32_t z = lo[2]; z <= hi[2]; ++z)
+        for (int32_t y = lo[1]; y <= hi[1]; ++y)
+            for (int32_t x = lo[0]; x <= hi[0]; ++x) {
+                const uint32_t c = g.cell_index(x, y, z);
+                for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
+                    const uint32_t id = g.items[k];
+                    if (id == own && !own_blocks) continue;
+                    const Prim<S>& p = g.prims[id];
+                    S d2 = S(0);
+                    for (int a = 0; a < 3; ++a) {
+                        const S e = P[a] < p.lo[a] ? p.lo[a] - P[a]
+                                                   : (P[a] > p.hi[a] ? P[a] - p.hi[a] : S(0));
+                        d2 += e * e;
+                    }
+                    if (d2 > r2) continue;
+                    // A sphere's box is loose; its own distance is exact and cheap.
+                    if (p.kind == prim_sphere && length(P - p.a) > radius + p.b.x) continue;
+                    bool seen = false;
+                    for (int i = 0; i < n && !seen; ++i) seen = out[i] == id;
+                    if (seen) continue;
+                    if (n == max_near) return -1;
+                    out[n++] = id;
+                }
+            }
+    return n;
+}
 
 struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
@@ -72,8 +229,8 @@ struct LmmCounters {
 /// returns m = 1 after its first visible node.
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
-                   const Vec3<S>& n, const Vec3<S>& ng, bool shortcuts, S* vbar,
-                   LmmCounters& cnt) {
+                   const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, bool own_blocks,
+                   bool shortcuts, S* vbar, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
     const uint8_t* qp[max_candidates];
@@ -85,11 +242,35 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         lo[a] = lo[a] < 0 ? 0 : lo[a];
         hi[a] = hi[a] > lm.dims[a] - 1 ? lm.dims[a] - 1 : hi[a];
     }
+    uint32_t near[max_near];
+    int nn = -1;
+    if (shortcuts) {
+        // Segments from the offset origin reach at most r + offset from P; the margin covers
+        // rounding.
+        nn = near_primitives(g, P, lm.r + S(3) * g.spawn_offset, own, own_blocks, near);
+        if (nn == 0) {
+            if (const uint8_t* q = uniform_probe(lm, P, n, lo, hi)) {
+                ++cnt.points;
+                for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(q[li]) / S(255);
+                return 1;
+            }
+        }
+    }
     int nc = 0;
     bool uniform = shortcuts;
-    for (int32_t k = lo[2]; k <= hi[2]; ++k)
-        for (int32_t j = lo[1]; j <= hi[1]; ++j)
-            for (int32_t i = lo[0]; i <= hi[0]; ++i) {
+    const S inv_h = S(1) / lm.h, rel_x = P.x - lm.origin.x;
+    for (int32_t k = lo[2]; k <= hi[2]; ++k) {
+        const S dz = lm.origin.z + lm.h * S(k) - P.z;
+        for (int32_t j = lo[1]; j <= hi[1]; ++j) {
+            const S dy = lm.origin.y + lm.h * S(j) - P.y;
+            const S rest = lm.r2 - dy * dy - dz * dz;
+            if (rest < S(0)) continue;
+            // The row's chord of the ball, widened by a node each way; the exact distance
+            // test below decides.
+            const S half = std::sqrt(rest);
+            const int32_t i0 = std::max(lo[0], int32_t(std::ceil((rel_x - half) * inv_h)) - 1);
+            const int32_t i1 = std::min(hi[0], int32_t(std::floor((rel_x + half) * inv_h)) + 1);
+            for (int32_t i = i0; i <= i1; ++i) {
                 const Vec3<S> x = lm.node(i, j, k);
                 const Vec3<S> dx = x - P;
                 if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) continue;
@@ -102,6 +283,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                         uniform = uniform && qp[nc][li] == qp[0][li];
                 ++nc;
             }
+        }
+    }
     ++cnt.points;
     if (nc == 0) {
         ++cnt.fallbacks;
@@ -111,16 +294,37 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     const Vec3<S> o = P + ng * g.spawn_offset;
     const Vec3<Real> ov(o);
     const Real ids = lane_ids<Real>();
-    uint32_t sum[max_lights] = {};
+    uint32_t sum[max_lights];
+    for (uint32_t li = 0; li < lm.lights; ++li) sum[li] = 0;
     int m = 0;
-    for (int base = 0; base < nc; base += L) {
+    if (nn == 0) {
+        if (uniform) {
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(qp[0][li]) / S(255);
+            return 1;
+        }
+        for (int c = 0; c < nc; ++c)
+            for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += qp[c][li];
+        m = nc;
+    }
+    for (int base = 0; base < nc && nn != 0; base += L) {
         const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
                            num::load<Real>(zs + base));
         const num::Mask<Real> valid = ids < Real(S(nc - base));
         const Vec3<Real> d = x - ov;
         const Real len = length(d);
         const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-        uint32_t seen = num::bits(valid & !occluded(g, ov, dir, len, valid));
+        num::Mask<Real> blocked(false);
+        if (nn < 0) {
+            blocked = occluded(g, ov, dir, len, valid);
+        } else {
+            const Real zero = num::constant<Real>(0.0);
+            for (int i = 0; i < nn; ++i) {
+                const Roots<Real> rt = intersect(g.prims[near[i]], g.poly2d, ov, dir);
+                blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
+                          (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
+            }
+        }
+        uint32_t seen = num::bits(valid & !blocked);
         cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
         if (uniform) {
             if (!seen) continue;

@@ -109,7 +109,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
     alignas(64) S kd[L], ks[L], shine[L], tr[L], ior[L], cr[L], cg[L], cb[L], lit_any[L];
     alignas(64) S px[L], py[L], pz[L], prim_id[L];
     alignas(64) S vbar[max_lights][L];
-    alignas(64) S use_mesh[L];
+    alignas(64) S use_mesh[L], outside[L];
 
     while (top > 0) {
         const PendingRay<Real> ray = stack[--top];
@@ -164,22 +164,31 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 some_lit = some_lit | (dot(ns, l) > zero);
             }
             num::store(num::select(some_lit, one, zero), lit_any);
+            num::store(num::select(entering, one, zero), outside);
             num::store(ng.x, ngx), num::store(ng.y, ngy), num::store(ng.z, ngz);
             num::store(ns.x, nsx), num::store(ns.y, nsy), num::store(ns.z, nsz);
             S vb[max_lights];
             for (int k = 0; k < L; ++k) {
                 use_mesh[k] = S(0);
                 if (!((hits >> k) & 1) || lit_any[k] == S(0)) continue;
+                // P's own primitive can hide nodes in front of it only when it is smooth
+                // shaded or P is inside a convex solid.
+                const uint32_t own = uint32_t(prim_id[k]);
+                const Prim<S>& op = g.prims[own];
+                const bool own_blocks = (op.kind == prim_triangle && op.first != no_normals) ||
+                                        ((op.kind == prim_sphere || op.kind == prim_box) &&
+                                         outside[k] == S(0));
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
-                    Vec3<S>(ngx[k], ngy[k], ngz[k]), cx.params.lmm_shortcuts, vb, cx.lmm);
+                    Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_blocks, cx.params.lmm_shortcuts,
+                    vb, cx.lmm);
                 if (m == 0) continue;
                 use_mesh[k] = S(1);
                 from_mesh |= 1u << k;
                 for (uint32_t li = 0; li < sc.light_count; ++li) vbar[li][k] = vb[li];
             }
         }
-        const M mesh_lanes = num::load<Real>(use_mesh) > zero;
+        const M mesh_lanes = from_mesh ? (num::load<Real>(use_mesh) > zero) : M(false);
 
         for (uint32_t li = 0; li < sc.light_count; ++li) {
             const PointLight& light = sc.lights[li];
