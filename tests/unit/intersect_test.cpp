@@ -176,6 +176,26 @@ TYPED_TEST(IntersectTest, ConcavePolygonMissesInItsNotch) {
                       "parallel");
 }
 
+// The same L mirrored, notch at the upper left: a point in the notch sees two edge crossings
+// to its right (u = 1 and u = 2), so the crossing-number test must really count parity. A
+// test that ORs instead of XORs the crossings (xsimd 8.1's AVX-512 batch_bool operator^ does)
+// reports it inside.
+TYPED_TEST(IntersectTest, ConcavePolygonNotchWithTwoCrossingsMisses) {
+    using Self = IntersectTest<TypeParam>;
+    this->sb.polygon({{0, 0, 1}, {2, 0, 1}, {2, 2, 1}, {1, 2, 1}, {1, 1, 1}, {0, 1, 1}}, 0);
+    const auto& p = this->build();
+    const auto down = Self::v(0, 0, -1);
+    for (auto xy : {std::pair<double, double>{0.5, 1.5}, {0.1, 1.9}, {0.9, 1.1}}) {
+        const auto r = this->hit(p, Self::v(xy.first, xy.second, 4), down);
+        Self::expect_mask(r.m0, false, "notch, two crossings to the right");
+    }
+    for (auto xy : {std::pair<double, double>{0.5, 0.5}, {1.5, 1.5}, {1.5, 0.5}}) {
+        const auto r = this->hit(p, Self::v(xy.first, xy.second, 4), down);
+        Self::expect_mask(r.m0, true, "in the L");
+        Self::expect_near_rel(r.t0, 3.0, "t");
+    }
+}
+
 TYPED_TEST(IntersectTest, TiltedPolygonHitDistance) {
     using Self = IntersectTest<TypeParam>;
     // A square in the plane y + z = 2 (normal (0,1,1)/sqrt 2), x in [-1,1].
