@@ -56,9 +56,9 @@ inline num::Mask<Real> inside_polygon_2d(const Prim<S>& p, const S* poly2d, cons
         // Edge (p -> c) straddles the horizontal line through v (half-open in v, so a vertex
         // on the line counts once), and crosses it to the right of u.
         if (cv != pv) {
-            const num::Mask<Real> straddle = (Real(cv) > v) != (Real(pv) > v);
+            const num::Mask<Real> straddle = num::mask_xor(Real(cv) > v, Real(pv) > v);
             const Real ux = Real(pu) + (v - Real(pv)) * Real((cu - pu) / (cv - pv));
-            inside = inside ^ (straddle & (u < ux));
+            inside = num::mask_xor(inside, straddle & (u < ux));
         }
         pu = cu;
         pv = cv;

@@ -31,6 +31,14 @@ inline bool all(const xsimd::batch_bool<float, A>& m) { return xsimd::all(m); }
 template <class A>
 inline bool none(const xsimd::batch_bool<float, A>& m) { return xsimd::none(m); }
 
+/// Exclusive or of two masks. xsimd 8.1's batch_bool operator^ computes an or on AVX-512
+/// (mmask registers), so the kernels say mask_xor and this spells it as !=.
+template <class A>
+inline xsimd::batch_bool<float, A> mask_xor(const xsimd::batch_bool<float, A>& a,
+                                            const xsimd::batch_bool<float, A>& b) {
+    return a != b;
+}
+
 /// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512).
 template <class A>
 inline uint32_t bits(const xsimd::batch_bool<float, A>& m) {

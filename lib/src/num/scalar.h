@@ -29,6 +29,7 @@ inline bool any(bool m) { return m; }
 inline bool all(bool m) { return m; }
 inline bool none(bool m) { return !m; }
 inline uint32_t bits(bool m) { return m ? 1u : 0u; }
+inline bool mask_xor(bool a, bool b) { return a != b; }
 
 inline double sqrt(double x) { return std::sqrt(x); }
 inline float sqrt(float x) { return std::sqrt(x); }
