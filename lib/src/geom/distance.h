@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "geom/grid_data.h"
+#include "lmm/scene.h"
 #include "kernels/intersect.h"
 
 namespace lmm::detail {

@@ -5,15 +5,42 @@
 // lane is the textbook DDA. The visitor decides what a root means (closest hit, any hit,
 // transmittance) and when a lane is finished; it is told the lane's cell span [t_enter, t_exit)
 // so that a primitive listed in several cells is counted once per crossing.
+//
+// Divergent packets: when the lanes spread over many cells, a packet step serves few lanes
+// at the cost of all. After a few steps the traversal measures how many lanes a step served
+// on average; below an eighth of the packet it finishes each remaining lane on its own (the
+// same text with one lane), resuming at the start of the lane's current cell.
 #pragma once
 #include "geom/grid_data.h"
 #include "kernels/intersect.h"
 
 namespace lmm::detail {
 
+/// Lane numbers 0, 1, 2, ...: masks the tail of a partial packet.
+template <class Real>
+inline Real lane_ids() {
+    alignas(64) num::Scalar<Real> ids[64];
+    for (int i = 0; i < num::lanes<Real>; ++i) ids[i] = num::Scalar<Real>(i);
+    return num::load<Real>(ids);
+}
+
+/// x with lane i replaced by v.
+template <class Real>
+inline Real set_lane_value(const Real& x, int i, num::Scalar<Real> v) {
+    return num::select(lane_ids<Real>() == Real(num::Scalar<Real>(i)), Real(v), x);
+}
+
+template <class Real, class S, class Visitor>
+void finish_lanes(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
+                  const Real& t_max, const Real& t_from, uint32_t lanes, Visitor& vis);
+
+/// Packets that served fewer lanes per step than this share of the packet go lane by lane.
+constexpr int divergence_steps = 8;
+
 template <class Real, class S, class Visitor>
 inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
-                     const Real& t_max, num::Mask<Real> active, Visitor& vis) {
+                     const Real& t_max, num::Mask<Real> active, Visitor& vis,
+                     const Real& t_min = num::constant<Real>(0.0)) {
     using M = num::Mask<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
     // Axis-parallel rays: a tiny positive component keeps the DDA arithmetic finite; it moves
@@ -25,7 +52,7 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
     const Vec3<Real> inv(one / dd.x, one / dd.y, one / dd.z);
     const Vec3<Real> ta = mul(Vec3<Real>(g.bmin) - o, inv), tb = mul(Vec3<Real>(g.bmax) - o, inv);
     const Vec3<Real> lo = vmin(ta, tb), hi = vmax(ta, tb);
-    const Real t_in = num::max(num::max(num::max(lo.x, lo.y), lo.z), zero);
+    const Real t_in = num::max(num::max(num::max(lo.x, lo.y), lo.z), t_min);
     const Real t_out = num::min(num::min(num::min(hi.x, hi.y), hi.z), t_max);
     active = active & (t_in <= t_out);
     if (num::none(active)) return;
@@ -49,10 +76,18 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
                                                                   num::abs(inv.y),
                                                                   num::abs(inv.z)));
     Real t_enter = t_in;
+    uint32_t steps = 0, lanes_served = 0;
 
     for (;;) {
         const uint32_t lanes_left = num::bits(active);
         if (!lanes_left) break;
+        if constexpr (num::lanes<Real> > 1) {
+            if (steps >= uint32_t(divergence_steps) &&
+                8 * lanes_served < steps * uint32_t(num::lanes<Real>)) {
+                finish_lanes(g, o, d, t_max, t_enter, lanes_left, vis);
+                return;
+            }
+        }
         const int first = __builtin_ctz(lanes_left);
         const S cx = num::lane(cell.x, first), cy = num::lane(cell.y, first),
                 cz = num::lane(cell.z, first);
@@ -66,6 +101,8 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
             vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
         }
 
+        ++steps;
+        lanes_served += uint32_t(__builtin_popcount(num::bits(same)));
         const M finished = vis.done(t_exit) | (t_exit >= t_out);
         active = active & !(same & finished);
         const M adv = same & active;
@@ -100,6 +137,11 @@ struct ClosestHit {
         prim = num::select(h0 | h1, Real(num::Scalar<Real>(id)), prim);
     }
     num::Mask<Real> done(const Real& t_exit) const { return t <= t_exit; }
+    ClosestHit<num::Scalar<Real>> lane(int i) const { return {num::lane(t, i), num::lane(prim, i)}; }
+    void set_lane(int i, const ClosestHit<num::Scalar<Real>>& h) {
+        t = set_lane_value(t, i, h.t);
+        prim = set_lane_value(prim, i, h.prim);
+    }
 };
 
 /// Any crossing in (0, t_max): the segment is blocked (opaque or not).
@@ -115,6 +157,10 @@ struct AnyHit {
               (lanes & r.m1 & (r.t1 > zero) & (r.t1 < t_max));
     }
     num::Mask<Real> done(const Real&) const { return hit; }
+    AnyHit<num::Scalar<Real>> lane(int i) const { return {num::lane(t_max, i), false}; }
+    void set_lane(int i, const AnyHit<num::Scalar<Real>>& h) {
+        if (h.hit) hit = hit | (lane_ids<Real>() == Real(num::Scalar<Real>(i)));
+    }
 };
 
 /// Product of T over every crossing in (0, t_max), SPEC formula (1): 0 behind an opaque
@@ -134,7 +180,23 @@ struct Transmittance {
         v = num::select(c1, v * T, v);
     }
     num::Mask<Real> done(const Real&) const { return v == num::constant<Real>(0.0); }
+    Transmittance<num::Scalar<Real>> lane(int i) const { return {num::lane(v, i)}; }
+    void set_lane(int i, const Transmittance<num::Scalar<Real>>& h) {
+        v = set_lane_value(v, i, h.v);
+    }
 };
+
+template <class Real, class S, class Visitor>
+void finish_lanes(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
+                  const Real& t_max, const Real& t_from, uint32_t lanes, Visitor& vis) {
+    for (; lanes; lanes &= lanes - 1) {
+        const int i = __builtin_ctz(lanes);
+        auto one = vis.lane(i);
+        traverse<S>(g, lane(o, i), lane(d, i), num::lane(t_max, i), true, one,
+                    num::lane(t_from, i));
+        vis.set_lane(i, one);
+    }
+}
 
 template <class Real, class S>
 inline ClosestHit<Real> closest_hit(const GridData<S>& g, const Vec3<Real>& o,

@@ -22,14 +22,6 @@
 
 namespace lmm::detail {
 
-/// Lane numbers 0, 1, 2, ...: masks the tail of a partial packet.
-template <class Real>
-inline Real lane_ids() {
-    alignas(64) num::Scalar<Real> ids[64];
-    for (int i = 0; i < num::lanes<Real>; ++i) ids[i] = num::Scalar<Real>(i);
-    return num::load<Real>(ids);
-}
-
 template <class S>
 void brick_summary(LightMeshData<S>& m, uint32_t ub, int n);
 

@@ -3,6 +3,11 @@
 #pragma once
 #include <xsimd/xsimd.hpp>
 
+#include <type_traits>
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
+
 #include "num/scalar.h"
 
 #ifndef XSIMD_NO_SUPPORTED_ARCHITECTURE
@@ -39,15 +44,30 @@ inline xsimd::batch_bool<float, A> mask_xor(const xsimd::batch_bool<float, A>& a
     return a != b;
 }
 
-/// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512).
+/// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512). Where the
+/// mask register is a bit mask (AVX-512) or has a movemask instruction (SSE, AVX) it is read
+/// directly; elsewhere through memory.
 template <class A>
 inline uint32_t bits(const xsimd::batch_bool<float, A>& m) {
+    using Reg = typename xsimd::batch_bool<float, A>::register_type;
     constexpr int n = static_cast<int>(xsimd::batch_bool<float, A>::size);
-    alignas(64) bool b[n];
-    m.store_aligned(b);
-    uint32_t r = 0;
-    for (int i = 0; i < n; ++i) r |= static_cast<uint32_t>(b[i]) << i;
-    return r;
+    if constexpr (std::is_integral<Reg>::value) {
+        return static_cast<uint32_t>(static_cast<Reg>(m));
+#if defined(__AVX__)
+    } else if constexpr (sizeof(Reg) == 32) {
+        return static_cast<uint32_t>(_mm256_movemask_ps(m));
+#endif
+#if defined(__SSE__)
+    } else if constexpr (sizeof(Reg) == 16) {
+        return static_cast<uint32_t>(_mm_movemask_ps(m));
+#endif
+    } else {
+        alignas(64) bool b[n];
+        m.store_aligned(b);
+        uint32_t r = 0;
+        for (int i = 0; i < n; ++i) r |= static_cast<uint32_t>(b[i]) << i;
+        return r;
+    }
 }
 
 template <class A>
