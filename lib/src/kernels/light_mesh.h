@@ -168,6 +168,36 @@ const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const
 /// 2r).
 constexpr int max_candidates = 9 * 9 * 9;
 
+/// Brick-local node offsets (i, j, k) of node bit nb = (k * 4 + j) * 4 + i, as numbers, with a
+/// packet's worth of padding so that any lane count loads whole packets.
+template <class S>
+struct BrickOffsets {
+    S i[64 + 64], j[64 + 64], k[64 + 64];
+};
+template <class S>
+constexpr BrickOffsets<S> make_brick_offsets() {
+    BrickOffsets<S> o{};
+    for (int nb = 0; nb < 64; ++nb) {
+        o.i[nb] = S(nb & 3);
+        o.j[nb] = S((nb >> 2) & 3);
+        o.k[nb] = S(nb >> 4);
+    }
+    return o;
+}
+template <class S>
+inline constexpr BrickOffsets<S> brick_offsets = make_brick_offsets<S>();
+
+/// Node bits of a brick whose local coordinates lie in [i0, i1] x [j0, j1] x [k0, k1]
+/// (clamped to 0..3).
+inline uint64_t box_mask(int32_t i0, int32_t i1, int32_t j0, int32_t j1, int32_t k0,
+                         int32_t k1) {
+    uint64_t mi = 0, mj = 0, mk = 0;
+    for (int32_t t = std::max(i0, 0); t <= std::min(i1, 3); ++t) mi |= 0x1111111111111111ull << t;
+    for (int32_t t = std::max(j0, 0); t <= std::min(j1, 3); ++t) mj |= 0x000f000f000f000full << (4 * t);
+    for (int32_t t = std::max(k0, 0); t <= std::min(k1, 3); ++t) mk |= 0xffffull << (16 * t);
+    return mi & mj & mk;
+}
+
 /// At most this many near primitives are gathered; a point with more walks the grid instead.
 constexpr int max_near = 32;
 
@@ -250,33 +280,50 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     }
     int nc = 0;
     bool uniform = shortcuts;
-    const S inv_h = S(1) / lm.h, rel_x = P.x - lm.origin.x;
-    for (int32_t k = lo[2]; k <= hi[2]; ++k) {
-        const S dz = lm.origin.z + lm.h * S(k) - P.z;
-        for (int32_t j = lo[1]; j <= hi[1]; ++j) {
-            const S dy = lm.origin.y + lm.h * S(j) - P.y;
-            const S rest = lm.r2 - dy * dy - dz * dz;
-            if (rest < S(0)) continue;
-            // The row's chord of the ball, widened by a node each way; the exact distance
-            // test below decides.
-            const S half = std::sqrt(rest);
-            const int32_t i0 = std::max(lo[0], int32_t(std::ceil((rel_x - half) * inv_h)) - 1);
-            const int32_t i1 = std::min(hi[0], int32_t(std::floor((rel_x + half) * inv_h)) + 1);
-            for (int32_t i = i0; i <= i1; ++i) {
-                const Vec3<S> x = lm.node(i, j, k);
-                const Vec3<S> dx = x - P;
-                if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) continue;
-                const int64_t id = lm.find(i, j, k);
-                if (id < 0) continue;
-                xs[nc] = x.x, ys[nc] = x.y, zs[nc] = x.z;
-                qp[nc] = lm.q + size_t(id) * lm.lights;
-                if (uniform && nc > 0)
-                    for (uint32_t li = 0; li < lm.lights; ++li)
-                        uniform = uniform && qp[nc][li] == qp[0][li];
-                ++nc;
+    const Real ids = lane_ids<Real>();
+    const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
+    alignas(64) S px[L], py[L], pz[L];
+    const Vec3<Real> Pv(P), nv(n);
+    const Real r2(lm.r2), eps(lm.eps), h(lm.h);
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t ub = lm.find_brick(bi, bj, bk);
+                if (ub < 0) continue;
+                const uint64_t stored = lm.node_mask[ub];
+                const uint64_t m = stored & box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi,
+                                                     lo[1] - 4 * bj, hi[1] - 4 * bj,
+                                                     lo[2] - 4 * bk, hi[2] - 4 * bk);
+                if (!m) continue;
+                const Vec3<Real> base_idx(Real(S(4 * bi)), Real(S(4 * bj)), Real(S(4 * bk)));
+                for (int base = 0; base < 64; base += L) {
+                    const uint32_t want = uint32_t(m >> base) & lane_bits;
+                    if (!want) continue;
+                    // Steps 1-2 for a packet of the brick's nodes.
+                    const Vec3<Real> x(
+                        Real(lm.origin.x) + h * (base_idx.x + num::load<Real>(off.i + base)),
+                        Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
+                        Real(lm.origin.z) + h * (base_idx.z + num::load<Real>(off.k + base)));
+                    const Vec3<Real> dx = x - Pv;
+                    uint32_t pass = want & num::bits((dot(dx, dx) <= r2) & (dot(dx, nv) > eps));
+                    if (!pass) continue;
+                    num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
+                    for (; pass; pass &= pass - 1) {
+                        const int lane = __builtin_ctz(pass);
+                        const int nb = base + lane;
+                        const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                        const size_t id = size_t(lm.node_first[ub]) + size_t(__builtin_popcountll(below));
+                        xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
+                        qp[nc] = lm.q + id * lm.lights;
+                        if (uniform && nc > 0)
+                            for (uint32_t li = 0; li < lm.lights; ++li)
+                                uniform = uniform && qp[nc][li] == qp[0][li];
+                        ++nc;
+                    }
+                }
             }
-        }
-    }
+    (void)ids;
     ++cnt.points;
     if (nc == 0) {
         ++cnt.fallbacks;
@@ -285,7 +332,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
     const Vec3<S> o = P + ng * g.spawn_offset;
     const Vec3<Real> ov(o);
-    const Real ids = lane_ids<Real>();
     uint32_t sum[max_lights];
     for (uint32_t li = 0; li < lm.lights; ++li) sum[li] = 0;
     int m = 0;
