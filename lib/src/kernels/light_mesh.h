@@ -104,32 +104,43 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     m.brick_class[ub] = word;
 }
 
-/// Whether some node of the packed box (node indices within brick (bi, bj, bk)) could pass
-/// steps 1-2 for P: the box meets the ball and reaches in front of the tangent plane.
-template <class S>
-bool box_reachable(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n, int32_t bi,
-                   int32_t bj, int32_t bk, uint32_t box) {
+/// Which lanes' points P (shading normal n) some node of the packed box (node indices within
+/// brick (bi, bj, bk)) could pass steps 1-2 for: the box meets the ball B(P, r) and reaches
+/// in front of P's tangent plane.
+template <class Real, class S>
+num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
+                              const Vec3<Real>& n, int32_t bi, int32_t bj, int32_t bk,
+                              uint32_t box) {
     auto at = [box](int k) { return int32_t((box >> (2 * k)) & 3u); };
-    const Vec3<S> b0 = lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2));
-    const Vec3<S> b1 = lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5));
-    const Vec3<S> far(n.x > S(0) ? b1.x : b0.x, n.y > S(0) ? b1.y : b0.y,
-                      n.z > S(0) ? b1.z : b0.z);
-    if (dot(far - P, n) <= lm.eps) return false;
-    S gap2 = S(0);
-    for (int a = 0; a < 3; ++a) {
-        const S e = P[a] < b0[a] ? b0[a] - P[a] : (P[a] > b1[a] ? P[a] - b1[a] : S(0));
-        gap2 += e * e;
-    }
-    return gap2 <= lm.r2;
+    const Vec3<Real> b0(lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2)));
+    const Vec3<Real> b1(lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5)));
+    const Real zero = num::constant<Real>(0.0);
+    const Vec3<Real> far(num::select(n.x > zero, b1.x, b0.x), num::select(n.y > zero, b1.y, b0.y),
+                         num::select(n.z > zero, b1.z, b0.z));
+    const Vec3<Real> gap = vmax(vmax(b0 - P, P - b1), Vec3<Real>(zero, zero, zero));
+    return (dot(far - P, n) > Real(lm.eps)) & (dot(gap, gap) <= Real(lm.r2));
 }
 
-/// Shortcut probe: when every brick the ball B(P, r) touches is uniform with one common value
-/// and no primitive can block a segment, one stored node in front of P (steps 1-2) settles
-/// D(P). Returns the common bytes when it finds such a node, else null (the caller then forms
-/// D(P) in full).
+/// Lattice index box of the nodes within r of the points box [plo, phi], clamped to the
+/// lattice.
 template <class S>
-const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n,
-                             const int32_t lo[3], const int32_t hi[3]) {
+void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
+                   int32_t lo[3], int32_t hi[3]) {
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = int32_t(std::ceil((plo[a] - lm.origin[a] - lm.r) / lm.h));
+        hi[a] = int32_t(std::floor((phi[a] - lm.origin[a] + lm.r) / lm.h));
+        lo[a] = lo[a] < 0 ? 0 : lo[a];
+        hi[a] = hi[a] > lm.dims[a] - 1 ? lm.dims[a] - 1 : hi[a];
+    }
+}
+
+/// The bytes every node that some lane's point could use (steps 1-2) shares, or null when
+/// they differ. Bricks hold two classes of bytes (brick_summary); a class counts when its box
+/// is reachable from some lane.
+template <class Real, class S>
+const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Real>& P,
+                                      const Vec3<Real>& n, const num::Mask<Real>& lanes,
+                                      const int32_t lo[3], const int32_t hi[3]) {
     const uint8_t* ref = nullptr;
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
@@ -138,8 +149,10 @@ const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const
                 if (ub < 0) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                const bool a = box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu);
-                const bool b = !(cls >> 31) && box_reachable(lm, P, n, bi, bj, bk, (cls >> 12) & 0xfffu);
+                const bool a = num::any(lanes & box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu));
+                const bool b = !(cls >> 31) &&
+                               num::any(lanes & box_reachable(lm, P, n, bi, bj, bk,
+                                                              (cls >> 12) & 0xfffu));
                 if (a && b) return nullptr;
                 if (!a && !b) continue;
                 if (b && !((cls >> 30) & 1u)) return nullptr;
@@ -148,8 +161,17 @@ const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const
                 for (uint32_t li = 0; li < lm.lights; ++li)
                     if (q[li] != ref[li]) return nullptr;
             }
-    if (!ref) return nullptr;
-    // Nodes around the point half a radius in front of P are the likeliest to pass.
+    return ref;
+}
+
+/// Whether some stored node passes steps 1-2 for P (and lies inside `inside_of` when given,
+/// see OwnMode); looks around the point half a radius in
+/// front of P first, where nodes are likeliest to pass, and reports false when none there does
+/// (the caller then forms D(P) in full, so a miss costs time, never correctness).
+template <class S>
+bool front_node_near(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n,
+                     const int32_t lo[3], const int32_t hi[3],
+                     const Prim<S>* inside_of = nullptr) {
     const Vec3<S> c = P + n * (S(0.5) * lm.r) - lm.origin;
     const int32_t ci = int32_t(std::floor(c.x / lm.h + S(0.5)));
     const int32_t cj = int32_t(std::floor(c.y / lm.h + S(0.5)));
@@ -157,11 +179,22 @@ const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const
     for (int32_t k = std::max(ck - 1, lo[2]); k <= std::min(ck + 1, hi[2]); ++k)
         for (int32_t j = std::max(cj - 1, lo[1]); j <= std::min(cj + 1, hi[1]); ++j)
             for (int32_t i = std::max(ci - 1, lo[0]); i <= std::min(ci + 1, hi[0]); ++i) {
-                const Vec3<S> dx = lm.node(i, j, k) - P;
+                const Vec3<S> x = lm.node(i, j, k), dx = x - P;
                 if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) continue;
-                if (lm.find(i, j, k) >= 0) return ref;
+                if (inside_of && !inside_solid(*inside_of, x)) continue;
+                if (lm.find(i, j, k) >= 0) return true;
             }
-    return nullptr;
+    return false;
+}
+
+/// Shortcut probe: when every node P could use (steps 1-2) stores one common value and no
+/// primitive can block a segment, one stored node in front of P settles D(P). Returns the
+/// common bytes, or null (the caller then forms D(P) in full).
+template <class S>
+const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n,
+                             const int32_t lo[3], const int32_t hi[3]) {
+    const uint8_t* ref = common_reachable_bytes(lm, P, n, true, lo, hi);
+    return ref && front_node_near(lm, P, n, lo, hi) ? ref : nullptr;
 }
 
 /// Candidate nodes of a point are at most (2 kI + 1)^3 (the lattice points of a cube of edge
@@ -198,18 +231,36 @@ inline uint64_t box_mask(int32_t i0, int32_t i1, int32_t j0, int32_t j1, int32_t
     return mi & mj & mk;
 }
 
+/// How P's own primitive takes part in step 3 (the shortcuts only; the literal way tests it
+/// like any other): it cannot block a node in front of P when it is planar and flat shaded or
+/// P is on the outside of a convex solid; from the inside of a convex solid it blocks exactly
+/// the nodes outside the solid (a chord stays inside); a smooth-shaded triangle is tested.
+enum OwnMode : int { own_free = 0, own_blocks_outside = 1, own_tested = 2 };
+
+/// Whether x lies inside the convex solid p (sphere or box).
+template <class Real, class S>
+num::Mask<Real> inside_solid(const Prim<S>& p, const Vec3<Real>& x) {
+    if (p.kind == prim_sphere) {
+        const Vec3<Real> d = x - Vec3<Real>(p.a);
+        return dot(d, d) < Real(p.b.y);
+    }
+    return (x.x > Real(p.a.x)) & (x.x < Real(p.b.x)) & (x.y > Real(p.a.y)) &
+           (x.y < Real(p.b.y)) & (x.z > Real(p.a.z)) & (x.z < Real(p.b.z));
+}
+
 /// At most this many near primitives are gathered; a point with more walks the grid instead.
 constexpr int max_near = 32;
 
 /// Indices of the primitives other than `own` (when own cannot block) whose bounding boxes
-/// meet the ball B(P, radius). Returns -1 when there are more than max_near.
+/// come within `radius` of the points box [plo, phi] (a point: plo = phi). Returns -1 when
+/// there are more than max_near.
 template <class S>
-int near_primitives(const GridData<S>& g, const Vec3<S>& P, S radius, uint32_t own,
-                    bool own_blocks, uint32_t* out) {
+int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi, S radius,
+                    uint32_t own, bool include_own, uint32_t* out) {
     int32_t lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
-        lo[a] = int32_t(std::floor((P[a] - radius - g.bmin[a]) * g.inv_cell[a]));
-        hi[a] = int32_t(std::floor((P[a] + radius - g.bmin[a]) * g.inv_cell[a]));
+        lo[a] = int32_t(std::floor((plo[a] - radius - g.bmin[a]) * g.inv_cell[a]));
+        hi[a] = int32_t(std::floor((phi[a] + radius - g.bmin[a]) * g.inv_cell[a]));
         lo[a] = lo[a] < 0 ? 0 : lo[a];
         hi[a] = hi[a] > g.res[a] - 1 ? g.res[a] - 1 : hi[a];
     }
@@ -221,17 +272,18 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& P, S radius, uint32_t o
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
                     const uint32_t id = g.items[k];
-                    if (id == own && !own_blocks) continue;
+                    if (id == own && !include_own) continue;
                     const Prim<S>& p = g.prims[id];
-                    S d2 = S(0);
+                    S d2 = S(0), c2 = S(0);
                     for (int a = 0; a < 3; ++a) {
-                        const S e = P[a] < p.lo[a] ? p.lo[a] - P[a]
-                                                   : (P[a] > p.hi[a] ? P[a] - p.hi[a] : S(0));
+                        const S e = std::max(std::max(p.lo[a] - phi[a], plo[a] - p.hi[a]), S(0));
                         d2 += e * e;
+                        const S f = std::max(std::max(p.a[a] - phi[a], plo[a] - p.a[a]), S(0));
+                        c2 += f * f;
                     }
                     if (d2 > r2) continue;
-                    // A sphere's box is loose; its own distance is exact and cheap.
-                    if (p.kind == prim_sphere && length(P - p.a) > radius + p.b.x) continue;
+                    // A sphere's box is loose; the distance of its centre is exact and cheap.
+                    if (p.kind == prim_sphere && std::sqrt(c2) > radius + p.b.x) continue;
                     bool seen = false;
                     for (int i = 0; i < n && !seen; ++i) seen = out[i] == id;
                     if (seen) continue;
@@ -251,26 +303,21 @@ struct LmmCounters {
 /// returns m = 1 after its first visible node.
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
-                   const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, bool own_blocks,
+                   const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, int own_mode,
                    bool shortcuts, S* vbar, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
     const uint8_t* qp[max_candidates];
     int32_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-        const S rel = P[a] - lm.origin[a];
-        lo[a] = int32_t(std::ceil((rel - lm.r) / lm.h));
-        hi[a] = int32_t(std::floor((rel + lm.r) / lm.h));
-        lo[a] = lo[a] < 0 ? 0 : lo[a];
-        hi[a] = hi[a] > lm.dims[a] - 1 ? lm.dims[a] - 1 : hi[a];
-    }
+    candidate_box(lm, P, P, lo, hi);
     uint32_t near[max_near];
     int nn = -1;
     if (shortcuts) {
         // Segments from the offset origin reach at most r + offset from P; the margin covers
         // rounding.
-        nn = near_primitives(g, P, lm.r + S(3) * g.spawn_offset, own, own_blocks, near);
-        if (nn == 0) {
+        nn = near_primitives(g, P, P, lm.r + S(3) * g.spawn_offset, own, own_mode == own_tested,
+                             near);
+        if (nn == 0 && own_mode == own_free) {  // (inside a solid: the full path below)
             if (const uint8_t* q = uniform_probe(lm, P, n, lo, hi)) {
                 ++cnt.points;
                 for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(q[li]) / S(255);
@@ -286,6 +333,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     const Vec3<Real> Pv(P), nv(n);
     const Real r2(lm.r2), eps(lm.eps), h(lm.h);
     const BrickOffsets<S>& off = brick_offsets<S>;
+    const bool inside_only = shortcuts && own_mode == own_blocks_outside;
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
@@ -306,7 +354,11 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                         Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
                         Real(lm.origin.z) + h * (base_idx.z + num::load<Real>(off.k + base)));
                     const Vec3<Real> dx = x - Pv;
-                    uint32_t pass = want & num::bits((dot(dx, dx) <= r2) & (dot(dx, nv) > eps));
+                    num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
+                    // From inside its convex solid, P's own primitive blocks exactly the nodes
+                    // outside it (OwnMode): drop them here, before the uniform check.
+                    if (inside_only) ok = ok & inside_solid(g.prims[own], x);
+                    uint32_t pass = want & num::bits(ok);
                     if (!pass) continue;
                     num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
                     for (; pass; pass &= pass - 1) {
@@ -383,6 +435,52 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     cnt.nodes += uint64_t(m);
     for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(sum[li]) / S(255 * m);
     return m;
+}
+
+/// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
+/// of it (so that `own_mode` is common): one near-primitive query and one class walk over
+/// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
+/// the lanes it settles and returns their bits; the others need lmm_visibility.
+template <class Real, class S = num::Scalar<Real>>
+uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
+                         const Vec3<Real>& n, uint32_t group, uint32_t own, int own_mode,
+                         S (*vbar)[num::lanes<Real>], LmmCounters& cnt) {
+    constexpr int L = num::lanes<Real>;
+    alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
+    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    num::store(n.x, nx), num::store(n.y, ny), num::store(n.z, nz);
+    Vec3<S> plo(px[__builtin_ctz(group)], py[__builtin_ctz(group)], pz[__builtin_ctz(group)]);
+    Vec3<S> phi = plo;
+    for (uint32_t b = group; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        const Vec3<S> p(px[k], py[k], pz[k]);
+        plo = vmin(plo, p), phi = vmax(phi, p);
+    }
+    uint32_t near[max_near];
+    if (near_primitives(g, plo, phi, lm.r + S(3) * g.spawn_offset, own, own_mode == own_tested,
+                        near) != 0)
+        return 0;
+    const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
+    int32_t lo[3], hi[3];
+    candidate_box(lm, plo, phi, lo, hi);
+    const Real ids = lane_ids<Real>();
+    num::Mask<Real> lanes(false);
+    for (uint32_t b = group; b; b &= b - 1)
+        lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
+    const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi);
+    if (!ref) return 0;
+    uint32_t settled = 0;
+    for (uint32_t b = group; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        const Vec3<S> p(px[k], py[k], pz[k]);
+        int32_t klo[3], khi[3];
+        candidate_box(lm, p, p, klo, khi);
+        if (!front_node_near(lm, p, Vec3<S>(nx[k], ny[k], nz[k]), klo, khi, inside_of)) continue;
+        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
+        settled |= 1u << k;
+        ++cnt.points;
+    }
+    return settled;
 }
 
 }  // namespace lmm::detail

@@ -167,20 +167,42 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             num::store(num::select(entering, one, zero), outside);
             num::store(ng.x, ngx), num::store(ng.y, ngy), num::store(ng.z, ngz);
             num::store(ns.x, nsx), num::store(ns.y, nsy), num::store(ns.z, nsz);
-            S vb[max_lights];
+            auto own_mode = [&](int k) {
+                const Prim<S>& op = g.prims[uint32_t(prim_id[k])];
+                if (op.kind == prim_triangle && op.first != no_normals) return int(own_tested);
+                if ((op.kind == prim_sphere || op.kind == prim_box) && outside[k] == S(0))
+                    return int(own_blocks_outside);
+                return int(own_free);
+            };
+            uint32_t need = 0;
             for (int k = 0; k < L; ++k) {
                 use_mesh[k] = S(0);
-                if (!((hits >> k) & 1) || lit_any[k] == S(0)) continue;
-                // P's own primitive can hide nodes in front of it only when it is smooth
-                // shaded or P is inside a convex solid.
+                if (((hits >> k) & 1) && lit_any[k] != S(0)) need |= 1u << k;
+            }
+            // Lanes on one primitive and side share one probe of their neighbourhoods.
+            for (uint32_t todo = cx.params.lmm_shortcuts && L > 1 ? need : 0; todo;) {
+                const int k0 = __builtin_ctz(todo);
+                uint32_t group = 0;
+                for (uint32_t b = todo; b; b &= b - 1) {
+                    const int k = __builtin_ctz(b);
+                    if (prim_id[k] == prim_id[k0] && outside[k] == outside[k0]) group |= 1u << k;
+                }
+                todo &= ~group;
+                if (__builtin_popcount(group) < 2) continue;
+                const uint32_t settled =
+                    lmm_group_probe<Real>(g, *cx.mesh, P, ns, group, uint32_t(prim_id[k0]),
+                                          own_mode(k0), vbar, cx.lmm);
+                for (uint32_t b = settled; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
+                from_mesh |= settled;
+                need &= ~settled;
+            }
+            S vb[max_lights];
+            for (int k = 0; k < L; ++k) {
+                if (!((need >> k) & 1)) continue;
                 const uint32_t own = uint32_t(prim_id[k]);
-                const Prim<S>& op = g.prims[own];
-                const bool own_blocks = (op.kind == prim_triangle && op.first != no_normals) ||
-                                        ((op.kind == prim_sphere || op.kind == prim_box) &&
-                                         outside[k] == S(0));
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
-                    Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_blocks, cx.params.lmm_shortcuts,
+                    Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_mode(k), cx.params.lmm_shortcuts,
                     vb, cx.lmm);
                 if (m == 0) continue;
                 use_mesh[k] = S(1);
