@@ -34,7 +34,8 @@ template <class Real, class S, class Visitor>
 void finish_lanes(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
                   const Real& t_max, const Real& t_from, uint32_t lanes, Visitor& vis);
 
-/// Packets that served fewer lanes per step than this share of the packet go lane by lane.
+/// Steps a packet takes before its lanes-per-step average is judged (below an eighth of the
+/// packet it goes lane by lane).
 constexpr int divergence_steps = 8;
 
 template <class Real, class S, class Visitor>

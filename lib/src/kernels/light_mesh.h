@@ -6,12 +6,17 @@
 // - Uniform candidates: when every candidate node (steps 1-2 passed) stores the same byte for
 //   every light, the mean over D(P) does not depend on which nodes step 3 drops, so the first
 //   visible node settles it; vbar is then q / 255, bit for bit the literal sum / (255 m).
+// - Uniform probe: each brick records two classes of nodes (those with its first node's bytes
+//   and the rest) with their bounding boxes. When every class that some node of D(P) could
+//   come from holds one common value, one node in front of P settles D(P) without listing the
+//   candidates; lanes on one primitive share one such probe.
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
-//   packets are tested against them alone, with no grid walk. P's own primitive cannot hide a
-//   node in front of its tangent plane when it is planar (flat shaded) or when P is on the
-//   outside of a convex solid (sphere, box), so it is left out then. With no near primitive,
-//   every candidate is visible and no segment is tested at all.
+//   packets are tested against them alone, with no grid walk. With none, every candidate is
+//   visible and no segment is tested.
+// - Own primitive: P's own primitive cannot hide a node in front of its tangent plane when it
+//   is planar (flat shaded) or P is on the outside of a convex solid (sphere, box); from the
+//   inside of a convex solid it blocks exactly the nodes outside the solid (OwnMode).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -122,13 +127,16 @@ num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
 }
 
 /// Lattice index box of the nodes within r of the points box [plo, phi], clamped to the
-/// lattice.
+/// lattice. Bounds within 2^-12 of a lattice plane take that plane, so that rounding never
+/// drops a node at exactly r; the exact distance test decides.
 template <class S>
 void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
                    int32_t lo[3], int32_t hi[3]) {
+    const S inv_h = S(1) / lm.h;
     for (int a = 0; a < 3; ++a) {
-        lo[a] = int32_t(std::ceil((plo[a] - lm.origin[a] - lm.r) / lm.h));
-        hi[a] = int32_t(std::floor((phi[a] - lm.origin[a] + lm.r) / lm.h));
+        const S slack = S(1.0 / 4096);
+        lo[a] = int32_t(std::ceil((plo[a] - lm.origin[a] - lm.r) * inv_h - slack));
+        hi[a] = int32_t(std::floor((phi[a] - lm.origin[a] + lm.r) * inv_h + slack));
         lo[a] = lo[a] < 0 ? 0 : lo[a];
         hi[a] = hi[a] > lm.dims[a] - 1 ? lm.dims[a] - 1 : hi[a];
     }
