@@ -15,6 +15,10 @@
 #include <string_view>
 #include <utility>
 
+#include <glm/glm.hpp>
+
+#include "glm_convert.h"
+
 namespace lmm::nff {
 
 std::string NffError::what() const {
@@ -48,26 +52,26 @@ namespace {
 // cannot overflow a size_t on 32-bit hosts.
 constexpr long max_resolution = 16384;
 
-struct Vec2 {
-    double x, y;
-};
-
-double cross2(Vec2 o, Vec2 a, Vec2 b) {
-    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+// The z component of the 3D cross product of (a, 0) and (b, 0).
+double perp_dot(glm::dvec2 a, glm::dvec2 b) {
+    return a.x * b.y - a.y * b.x;
 }
 
-Float3 normalized(double x, double y, double z) {
-    const double len = std::sqrt(x * x + y * y + z * z);
-    return {static_cast<float>(x / len), static_cast<float>(y / len), static_cast<float>(z / len)};
+// Twice the signed area of the triangle o, a, b: positive when it turns counter-clockwise.
+double cross2(glm::dvec2 o, glm::dvec2 a, glm::dvec2 b) {
+    return perp_dot(a - o, b - o);
 }
 
-bool point_in_or_on_triangle(Vec2 q, Vec2 a, Vec2 b, Vec2 c, double orient) {
+// v / |v|. Not glm::normalize, which multiplies by inversesqrt(dot(v, v)) and so rounds
+// differently from a division by the length.
+glm::dvec3 unit(glm::dvec3 v) {
+    return v / glm::length(v);
+}
+
+bool point_in_or_on_triangle(glm::dvec2 q, glm::dvec2 a, glm::dvec2 b, glm::dvec2 c,
+                             double orient) {
     return orient * cross2(a, b, q) >= 0 && orient * cross2(b, c, q) >= 0 &&
            orient * cross2(c, a, q) >= 0;
-}
-
-bool same_point(Vec2 a, Vec2 b) {
-    return a.x == b.x && a.y == b.y;
 }
 
 // NUL is deliberately not white space: it stays inside a token, which then fails to parse.
@@ -82,14 +86,11 @@ bool is_space(char c) {
 // zero-area triangles. A polygon of zero total area is fanned as it is, so the library's
 // validation reports it like any other zero-area polygon. If no ear exists (a self-intersecting
 // polygon) the most convex vertex is clipped anyway, so the loop always ends.
-std::vector<std::array<uint32_t, 3>> ear_clip(const std::vector<Vec2>& p) {
+std::vector<std::array<uint32_t, 3>> ear_clip(const std::vector<glm::dvec2>& p) {
     std::vector<std::array<uint32_t, 3>> out;
     const uint32_t n = static_cast<uint32_t>(p.size());
     double area2 = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-        const Vec2 a = p[i], b = p[(i + 1) % n];
-        area2 += a.x * b.y - b.x * a.y;
-    }
+    for (uint32_t i = 0; i < n; ++i) area2 += perp_dot(p[i], p[(i + 1) % n]);
     if (area2 == 0) {
         for (uint32_t i = 1; i + 1 < n; ++i) out.push_back({0, i, i + 1});
         return out;
@@ -116,8 +117,8 @@ std::vector<std::array<uint32_t, 3>> ear_clip(const std::vector<Vec2>& p) {
             if (c <= 0) continue;
             bool blocked = false;
             for (size_t j = 0; j < m && !blocked; ++j) {
-                const Vec2 q = p[ring[j]];
-                if (same_point(q, p[ia]) || same_point(q, p[ib]) || same_point(q, p[ic])) continue;
+                const glm::dvec2 q = p[ring[j]];
+                if (q == p[ia] || q == p[ib] || q == p[ic]) continue;
                 blocked = point_in_or_on_triangle(q, p[ia], p[ib], p[ic], orient);
             }
             if (blocked) continue;
@@ -449,20 +450,19 @@ bool Parser::read_polygon(const Line& head, bool with_normals) {
 
     // Project onto the coordinate plane most parallel to the polygon (largest component of
     // Newell's normal), which keeps the 2D polygon simple whenever the 3D one is.
-    double nx = 0, ny = 0, nz = 0;
+    glm::dvec3 normal(0);
     for (size_t i = 0; i < count; ++i) {
-        const Float3 a = pos[i], b = pos[(i + 1) % count];
-        nx += (double(a.y) - b.y) * (double(a.z) + b.z);
-        ny += (double(a.z) - b.z) * (double(a.x) + b.x);
-        nz += (double(a.x) - b.x) * (double(a.y) + b.y);
+        const glm::dvec3 a = to_dvec3(pos[i]), b = to_dvec3(pos[(i + 1) % count]);
+        const glm::dvec3 d = a - b, s = a + b;
+        normal += glm::dvec3(d.y * s.z, d.z * s.x, d.x * s.y);
     }
-    const double ax = std::fabs(nx), ay = std::fabs(ny), az = std::fabs(nz);
-    std::vector<Vec2> flat(count);
+    const glm::dvec3 m = glm::abs(normal);
+    std::vector<glm::dvec2> flat(count);
     for (size_t i = 0; i < count; ++i) {
-        const Float3 q = pos[i];
-        if (az >= ax && az >= ay)
+        const glm::dvec3 q = to_dvec3(pos[i]);
+        if (m.z >= m.x && m.z >= m.y)
             flat[i] = {q.x, q.y};
-        else if (ay >= ax)
+        else if (m.y >= m.x)
             flat[i] = {q.z, q.x};
         else
             flat[i] = {q.y, q.z};
@@ -494,22 +494,20 @@ bool Parser::read_cone(const Line& head) {
         }
         if (v[k][3] < 0) return fail(l.number, "negative cone radius " + std::string(l.tokens[3]));
     }
-    const double bx = v[0][0], by = v[0][1], bz = v[0][2], br = v[0][3];
-    const double tx = v[1][0], ty = v[1][1], tz = v[1][2], tr = v[1][3];
-    const double dx = tx - bx, dy = ty - by, dz = tz - bz;
-    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    // Centres and radii of the base and apex ends.
+    const glm::dvec3 bc(v[0][0], v[0][1], v[0][2]), tc(v[1][0], v[1][1], v[1][2]);
+    const double br = v[0][3], tr = v[1][3];
+    const double len = glm::length(tc - bc);
     if (!(len > 0)) return fail(head.number, "cone with base and apex at the same point");
-    const double a[3] = {dx / len, dy / len, dz / len};
-    // u is any unit vector perpendicular to the axis; v = a x u completes a right-handed frame,
-    // so increasing theta winds counter-clockwise seen from the apex.
-    const double pick[3] = {std::fabs(a[0]) < 0.9 ? 1.0 : 0.0, std::fabs(a[0]) < 0.9 ? 0.0 : 1.0,
-                            0.0};
-    const double pd = pick[0] * a[0] + pick[1] * a[1];
-    double u[3] = {pick[0] - pd * a[0], pick[1] - pd * a[1], -pd * a[2]};
-    const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (double& c : u) c /= ul;
-    const double w[3] = {a[1] * u[2] - a[2] * u[1], a[2] * u[0] - a[0] * u[2],
-                         a[0] * u[1] - a[1] * u[0]};
+    const glm::dvec3 a = (tc - bc) / len;
+    // u is any unit vector perpendicular to the axis: x (or y when the axis is close to x) minus
+    // its component along the axis. w = a x u completes a right-handed frame, so increasing
+    // theta winds counter-clockwise seen from the apex. The picked vector lies in the xy plane,
+    // so only xy enter the dot product and u.z is -pd * a.z.
+    const glm::dvec2 pick = std::fabs(a.x) < 0.9 ? glm::dvec2(1, 0) : glm::dvec2(0, 1);
+    const double pd = glm::dot(pick, glm::dvec2(a));
+    const glm::dvec3 u = unit(glm::dvec3(pick - pd * glm::dvec2(a), -pd * a.z));
+    const glm::dvec3 w = glm::cross(a, u);
     // The surface normal leans towards the narrow end by the slope of the radius along the axis.
     const double lean = (br - tr) / len;
 
@@ -526,10 +524,10 @@ bool Parser::read_cone(const Line& head) {
         // The last ring point repeats the first exactly, so the seam has no crack.
         const double theta = two_pi * double(i % cone_segments) / cone_segments;
         const double c = std::cos(theta), s = std::sin(theta);
-        const double r[3] = {c * u[0] + s * w[0], c * u[1] + s * w[1], c * u[2] + s * w[2]};
-        base[i] = {float(bx + br * r[0]), float(by + br * r[1]), float(bz + br * r[2])};
-        apex[i] = {float(tx + tr * r[0]), float(ty + tr * r[1]), float(tz + tr * r[2])};
-        normal[i] = normalized(r[0] + lean * a[0], r[1] + lean * a[1], r[2] + lean * a[2]);
+        const glm::dvec3 r = c * u + s * w;  // unit radial direction
+        base[i] = to_float3(bc + br * r);
+        apex[i] = to_float3(tc + tr * r);
+        normal[i] = to_float3(unit(r + lean * a));
     }
     auto add = [&](Float3 p0, Float3 n0, Float3 p1, Float3 n1, Float3 p2, Float3 n2) {
         Triangle t{};

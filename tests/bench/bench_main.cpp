@@ -20,6 +20,11 @@
 
 #include <sys/stat.h>
 
+#include <glm/glm.hpp>
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "glm_convert.h"
 #include "nff_reader.h"
 #include "render_job.h"
 
@@ -331,25 +336,18 @@ Table table_rays(const std::vector<RayScene>& scenes, int reps) {
 /// radius 3 around it, in the plane through the light perpendicular to the camera's up.
 void four_lights(nff::NffScene* s) {
     const PointLight l = s->lights.at(0);
-    Float3 up = s->camera.up;
-    const float n = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
-    up = {up.x / n, up.y / n, up.z / n};
-    // Two unit vectors a, b spanning the plane perpendicular to up.
-    Float3 seed = std::fabs(up.x) < 0.9f ? Float3{1, 0, 0} : Float3{0, 0, 1};
-    Float3 a{up.y * seed.z - up.z * seed.y, up.z * seed.x - up.x * seed.z,
-             up.x * seed.y - up.y * seed.x};
-    const float an = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
-    a = {a.x / an, a.y / an, a.z / an};
-    const Float3 b{up.y * a.z - up.z * a.y, up.z * a.x - up.x * a.z, up.x * a.y - up.y * a.x};
-    const float radius = 3.0f;
+    const glm::dvec3 centre = to_dvec3(l.position);
+    const glm::dvec3 up = glm::normalize(to_dvec3(s->camera.up));
+    // A unit vector perpendicular to up, turned about up in quarter turns.
+    const glm::dvec3 seed = std::fabs(up.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 0, 1);
+    const glm::dvec3 a = glm::normalize(glm::cross(up, seed));
+    const double radius = 3.0;
     s->lights.clear();
     for (int i = 0; i < 4; ++i) {
-        const float phi = float(i) * 1.5707963f;
-        const float c = radius * std::cos(phi), sn = radius * std::sin(phi);
+        const glm::dquat turn = glm::angleAxis(double(i) * glm::half_pi<double>(), up);
         PointLight q;
-        q.position = {l.position.x + c * a.x + sn * b.x, l.position.y + c * a.y + sn * b.y,
-                      l.position.z + c * a.z + sn * b.z};
-        q.intensity = {l.intensity.x * 0.25f, l.intensity.y * 0.25f, l.intensity.z * 0.25f};
+        q.position = to_float3(centre + radius * (turn * a));
+        q.intensity = to_float3(0.25 * to_dvec3(l.intensity));
         s->lights.push_back(q);
     }
 }
