@@ -54,6 +54,43 @@ void trace_row_span(TraceContext<S>& cx, const CameraFrame<S>& cam, S x0, S row,
     }
 }
 
+/// Tile shape of a packet of eye rays: as square as the lane count allows (16 lanes: 4 x 4),
+/// so that the rays of a packet stay close together after reflection and refraction.
+template <class Real>
+constexpr int tile_width() {
+    int w = 1;
+    while (w * w < num::lanes<Real>) w *= 2;
+    return w;
+}
+
+/// Radiance of the pixels of rows [y0, y1) in tiles of tile_width x (lanes / tile_width);
+/// lanes past the image's right edge or row y1 are masked off.
+template <class Real, class S = num::Scalar<Real>>
+void trace_tiles(TraceContext<S>& cx, const CameraFrame<S>& cam, uint32_t W, uint32_t y0,
+                 uint32_t y1, float* rgb /* rows y0.. */) {
+    constexpr int L = num::lanes<Real>, TW = tile_width<Real>(), TH = L / TW;
+    alignas(64) S dx[L], dy[L], r[L], gch[L], b[L];
+    for (int k = 0; k < L; ++k) dx[k] = S(k % TW), dy[k] = S(k / TW);
+    const Real lane_x = num::load<Real>(dx), lane_y = num::load<Real>(dy);
+    for (uint32_t ty = y0; ty < y1; ty += uint32_t(TH))
+        for (uint32_t tx = 0; tx < W; tx += uint32_t(TW)) {
+            const Real col = Real(S(tx)) + lane_x, row = Real(S(ty)) + lane_y;
+            const num::Mask<Real> valid = (col < Real(S(W))) & (row < Real(S(y1)));
+            const Real sx = (col - Real(cam.half_w)) * Real(cam.spacing);
+            const Real sy = (Real(cam.half_h) - row) * Real(cam.spacing);
+            const Vec3<Real> dir = normalize(Vec3<Real>(cam.fwd) + Vec3<Real>(cam.right) * sx +
+                                             Vec3<Real>(cam.up) * sy);
+            const Vec3<Real> rad = trace(cx, Vec3<Real>(cam.from), dir, valid);
+            num::store(rad.x, r), num::store(rad.y, gch), num::store(rad.z, b);
+            for (int k = 0; k < L; ++k) {
+                const uint32_t x = tx + uint32_t(k % TW), y = ty + uint32_t(k / TW);
+                if (x >= W || y >= y1) continue;
+                float* out = rgb + (size_t(y - y0) * W + x) * 3;
+                out[0] = float(r[k]), out[1] = float(gch[k]), out[2] = float(b[k]);
+            }
+        }
+}
+
 template <class Real, class S = num::Scalar<Real>>
 void render_rows_impl(const SceneDesc& sc, const GridData<S>& g, const LightMeshData<S>* mesh,
                       const RenderParams& params, uint32_t row_begin, uint32_t row_end,
@@ -62,9 +99,7 @@ void render_rows_impl(const SceneDesc& sc, const GridData<S>& g, const LightMesh
     const uint32_t W = sc.camera.width, H = sc.camera.height;
     TraceContext<S> cx{sc, g, params.method == Method::lmm ? mesh : nullptr, params, stats, {}};
     if (!params.spd_corners) {
-        for (uint32_t y = row_begin; y < row_end; ++y)
-            trace_row_span<Real>(cx, cam, S(0), S(y), int(W),
-                                 rgb + size_t(y - row_begin) * W * 3);
+        trace_tiles<Real>(cx, cam, W, row_begin, row_end, rgb);
     } else {
         // Corner rows y - 1/2 for y = row_begin .. row_end; ray counts of corner row y go to
         // the range that holds pixel row y (the last range also takes corner row H).
