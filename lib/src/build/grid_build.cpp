@@ -90,6 +90,7 @@ struct Layout {
     double bmin[3], cell[3], extent;
     int32_t res[3];
     uint32_t prims, cells, smooth, poly_vertices;
+    uint64_t items;  // cell entries of this resolution (count_items)
     size_t off_prims, off_start, off_items, off_poly2d, off_normals;
     size_t bytes_without_items;
 };
@@ -98,13 +99,120 @@ size_t align_up(size_t x) {
     return (x + memory_alignment - 1) / memory_alignment * memory_alignment;
 }
 
-template <class S>
-Layout make_layout(const SceneDesc& s, const GridParams& gp) {
-    Layout L{};
+/// Cell index range [lo, hi] per axis of the cells primitive p's box (grown by the margin)
+/// overlaps.
+void cell_range(const Layout& L, const SourcePrim& p, int32_t lo[3], int32_t hi[3]) {
+    const double margin = 1e-6 * L.extent;
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = int32_t(std::floor((p.box.lo[k] - margin - L.bmin[k]) / L.cell[k]));
+        hi[k] = int32_t(std::floor((p.box.hi[k] + margin - L.bmin[k]) / L.cell[k]));
+        lo[k] = std::clamp(lo[k], 0, L.res[k] - 1);
+        hi[k] = std::clamp(hi[k], 0, L.res[k] - 1);
+    }
+}
+
+/// Whether primitive p (whose box overlaps cell c) is entered into cell c. The tests are
+/// conservative by a margin of a millionth of the extent so that rounding in the traversal
+/// never finds a primitive in a cell that does not list it.
+bool touches(const Layout& L, const SourcePrim& p, const SceneDesc& s, const int32_t c[3]) {
+    const double margin = 1e-6 * L.extent;
+    double centre[3], half[3];
+    for (int k = 0; k < 3; ++k) {
+        half[k] = 0.5 * L.cell[k] + margin;
+        centre[k] = L.bmin[k] + (c[k] + 0.5) * L.cell[k];
+    }
+    if (p.planar) {
+        const double r = half[0] * std::fabs(p.n[0]) + half[1] * std::fabs(p.n[1]) +
+                         half[2] * std::fabs(p.n[2]);
+        const double dist = p.n[0] * centre[0] + p.n[1] * centre[1] + p.n[2] * centre[2] - p.d;
+        return std::fabs(dist) <= r;
+    }
+    if (p.kind == prim_sphere) {
+        const Sphere& q = s.spheres[p.index];
+        const double cc[3] = {q.centre.x, q.centre.y, q.centre.z};
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double e = std::max(0.0, std::fabs(cc[k] - centre[k]) - half[k]);
+            d2 += e * e;
+        }
+        return d2 <= double(q.radius) * double(q.radius);
+    }
+    return true;
+}
+
+/// Calls f(cell index) for every cell primitive p touches.
+template <class F>
+void for_each_cell(const Layout& L, const SourcePrim& p, const SceneDesc& s, F&& f) {
+    int32_t lo[3], hi[3];
+    cell_range(L, p, lo, hi);
+    for (int32_t z = lo[2]; z <= hi[2]; ++z)
+        for (int32_t y = lo[1]; y <= hi[1]; ++y)
+            for (int32_t x = lo[0]; x <= hi[0]; ++x) {
+                const int32_t c[3] = {x, y, z};
+                if (touches(L, p, s, c)) f(uint32_t((z * L.res[1] + y) * L.res[0] + x));
+            }
+}
+
+uint64_t count_items(const Layout& L, const SceneDesc& s) {
+    uint64_t n = 0;
+    for (uint32_t i = 0; i < L.prims; ++i)
+        for_each_cell(L, source_prim(s, i), s, [&](uint32_t) { ++n; });
+    return n;
+}
+
+// ---- Resolution choice -------------------------------------------------------------------
+//
+// With GridParams::cells_per_primitive = k > 0 the resolution is the fixed heuristic: about
+// k cells per primitive, shaped like the box (cell edge = cbrt(volume * ... / (k N))), each
+// axis in [1, max_resolution]. With k = 0 (the default) the same formula is evaluated for
+// k = 1/8, 1/4, ..., 64 (stopping before a resolution of more than auto_max_cells cells) and
+// the resolution of lowest estimated cost per ray is taken (the search stops after two
+// candidates in a row cost more than the best so far; the cost is about unimodal in k):
+//
+//   cost = C_step * S + C_list * Lbar + C_line * T,    p = A_cell / A_box
+//   S    = cells * p      cells a random line through the box crosses (Cauchy-Crofton: a
+//                         random line meeting the box meets a convex cell with probability
+//                         area(cell) / area(box))
+//   T    = entries * p    cell entries (primitive tests) such a line meets
+//   Lbar = sum_c n_c^2 / entries, the list length of the cell of a random cell entry
+//
+// Random lines alone (S and T) describe a box full of rays, but a ray tracer's rays start on
+// surfaces (secondary and shadow rays) and end on them (hits), so each ray tests the list of
+// the cells it leaves and reaches. In "teapot in a stadium" scenes (demo/scenes/balls.nff:
+// 7381 small spheres in a 1.3-unit sphereflake on a 24 x 24 floor) random lines nearly
+// always miss the cluster (T is ~6 at k = 4) while every ray from the flake tests ~60 spheres;
+// Lbar is that number. Lbar needs the list length of cells, which the size query has no
+// memory for, so it is estimated from the auto_samples cell entries of smallest hash of
+// (primitive, cell) (a deterministic uniform sample): one pass keeps the sampled cells, a
+// second counts the primitives entered into each of them.
+//
+// Constants (relative to C_list = 1), per precision, since the f32 grid serves the SIMD path
+// (16-lane packets, where a primitive test serves every lane of the packet that stands in the
+// cell but a packet step costs mask bookkeeping and serves one cell) and the f64 grid the
+// scalar reference path. Calibrated on the five demo scenes (RRTA, 512 x 512, one thread,
+// thread CPU time at k = 1/8 ... 64; AVX-512, 16 lanes): the chosen k costs at most ~7 %
+// over the best k of that sweep on each scene, for f32 balls k = 8 (best 16), tetra 1/8,
+// gears 1/2 (best 1/8), fig1 and fig5 1/8; for f64 balls 32, fig1 1, fig5, gears, tetra 2.
+// In the SIMD path a cell step costs about six list entries, in the scalar path about one.
+// The old fixed k = 4 was up to 1.8x slower than the best k (balls, gears in SIMD).
+struct CostModel {
+    double step, list, line;
+};
+constexpr CostModel cost_f32 = {6.0, 1.0, 0.0};
+constexpr CostModel cost_f64 = {1.0, 1.0, 0.25};
+constexpr uint32_t auto_max_cells = 1u << 22;  // 16 MiB of cell offsets at most
+constexpr int auto_samples = 128;
+constexpr int auto_k_min_log2 = -3, auto_k_max_log2 = 6;
+
+/// The scene's box (flat axes widened to a slab) and extent.
+struct SceneBox {
+    double lo[3], size[3], extent, volume;
+};
+
+SceneBox scene_box(const SceneDesc& s, uint32_t prims) {
     Bounds all;
-    L.prims = prim_total(s);
     double maxabs = 0;
-    for (uint32_t i = 0; i < L.prims; ++i) {
+    for (uint32_t i = 0; i < prims; ++i) {
         const SourcePrim p = source_prim(s, i);
         for (int k = 0; k < 3; ++k) {
             all.lo[k] = std::min(all.lo[k], p.box.lo[k]);
@@ -112,28 +220,137 @@ Layout make_layout(const SceneDesc& s, const GridParams& gp) {
             maxabs = std::max({maxabs, std::fabs(p.box.lo[k]), std::fabs(p.box.hi[k])});
         }
     }
-    double size[3], diag2 = 0;
-    for (int k = 0; k < 3; ++k) size[k] = all.hi[k] - all.lo[k], diag2 += size[k] * size[k];
-    L.extent = std::max(std::sqrt(diag2), maxabs);
+    SceneBox b{};
+    double diag2 = 0;
+    for (int k = 0; k < 3; ++k) b.size[k] = all.hi[k] - all.lo[k], diag2 += b.size[k] * b.size[k];
+    b.extent = std::max(std::sqrt(diag2), maxabs);
     // Flat scenes (a single polygon) get a slab of a thousandth of the extent, so that the
     // cell size is never zero.
-    const double min_size = 1e-3 * L.extent;
-    double volume = 1;
+    const double min_size = 1e-3 * b.extent;
+    b.volume = 1;
     for (int k = 0; k < 3; ++k) {
-        if (size[k] < min_size) {
-            const double grow = 0.5 * (min_size - size[k]);
-            all.lo[k] -= grow, all.hi[k] += grow, size[k] = min_size;
+        if (b.size[k] < min_size) {
+            const double grow = 0.5 * (min_size - b.size[k]);
+            all.lo[k] -= grow, all.hi[k] += grow, b.size[k] = min_size;
         }
-        volume *= size[k];
+        b.lo[k] = all.lo[k];
+        b.volume *= b.size[k];
     }
-    const double edge = std::cbrt(volume / (double(gp.cells_per_primitive) * double(L.prims)));
+    return b;
+}
+
+/// Resolution and cell size of about k cells per primitive, each axis in [1, max_resolution].
+void set_resolution(Layout& L, const SceneBox& b, double k, uint32_t max_resolution) {
+    const double edge = std::cbrt(b.volume / (k * double(L.prims)));
     L.cells = 1;
-    for (int k = 0; k < 3; ++k) {
-        const double r = std::ceil(size[k] / edge);
-        L.res[k] = int32_t(std::clamp(r, 1.0, double(gp.max_resolution)));
-        L.bmin[k] = all.lo[k];
-        L.cell[k] = size[k] / L.res[k];
-        L.cells *= uint32_t(L.res[k]);
+    for (int a = 0; a < 3; ++a) {
+        const double r = std::ceil(b.size[a] / edge);
+        L.res[a] = int32_t(std::clamp(r, 1.0, double(max_resolution)));
+        L.bmin[a] = b.lo[a];
+        L.cell[a] = b.size[a] / L.res[a];
+        L.cells *= uint32_t(L.res[a]);
+    }
+}
+
+uint64_t mix(uint64_t x) {  // splitmix64 finaliser
+    x ^= x >> 30, x *= 0xbf58476d1ce4e5b9ull;
+    x ^= x >> 27, x *= 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+/// Cell entries of L's resolution and the estimate of Lbar (see above).
+void cell_stats(const Layout& L, const SceneDesc& s, uint64_t* items, double* lbar) {
+    // Pass 1: the auto_samples entries of smallest key = hash << 32 | cell.
+    uint64_t key[auto_samples];
+    int m = 0, top = 0;  // samples kept, index of the largest key
+    uint64_t n = 0;
+    for (uint32_t i = 0; i < L.prims; ++i)
+        for_each_cell(L, source_prim(s, i), s, [&](uint32_t c) {
+            ++n;
+            const uint64_t k = (mix((uint64_t(i) << 32) | c) & 0xffffffff00000000ull) | c;
+            if (m < auto_samples) {
+                key[m] = k;
+                if (k > key[top]) top = m;
+                ++m;
+            } else if (k < key[top]) {
+                key[top] = k;
+                for (int j = 0; j < auto_samples; ++j)
+                    if (key[j] > key[top]) top = j;
+            }
+        });
+    *items = n;
+    *lbar = 0;
+    if (m == 0) return;
+    // Pass 2: list length of each sampled cell. The samples sorted by cell index: those a
+    // primitive's cell range may hold lie between the indices of its corners.
+    std::sort(key, key + m, [](uint64_t a, uint64_t b) {
+        return (a & 0xffffffffu) < (b & 0xffffffffu);
+    });
+    uint32_t cell[auto_samples], len[auto_samples] = {};
+    for (int j = 0; j < m; ++j) cell[j] = uint32_t(key[j] & 0xffffffffu);
+    const auto index = [&](int32_t x, int32_t y, int32_t z) {
+        return uint32_t((z * L.res[1] + y) * L.res[0] + x);
+    };
+    for (uint32_t i = 0; i < L.prims; ++i) {
+        const SourcePrim p = source_prim(s, i);
+        int32_t lo[3], hi[3];
+        cell_range(L, p, lo, hi);
+        const uint32_t last = index(hi[0], hi[1], hi[2]);
+        for (int j = int(std::lower_bound(cell, cell + m, index(lo[0], lo[1], lo[2])) - cell);
+             j < m && cell[j] <= last; ++j) {
+            const int32_t x = int32_t(cell[j] % uint32_t(L.res[0]));
+            const int32_t y = int32_t(cell[j] / uint32_t(L.res[0]) % uint32_t(L.res[1]));
+            const int32_t z = int32_t(cell[j] / uint32_t(L.res[0]) / uint32_t(L.res[1]));
+            const int32_t c[3] = {x, y, z};
+            if (x >= lo[0] && x <= hi[0] && y >= lo[1] && y <= hi[1] && touches(L, p, s, c))
+                ++len[j];
+        }
+    }
+    uint64_t sum = 0;
+    for (int j = 0; j < m; ++j) sum += len[j];
+    *lbar = double(sum) / m;
+}
+
+/// Resolution of least estimated cost (see above); L.items set.
+void choose_resolution(Layout& L, const SceneBox& b, const SceneDesc& s, const GridParams& gp,
+                       const CostModel& cm) {
+    const double a_box = b.size[0] * b.size[1] + b.size[1] * b.size[2] + b.size[2] * b.size[0];
+    Layout best = L;
+    double best_cost = HUGE_VAL;
+    int32_t prev[3] = {0, 0, 0};
+    int worse = 0;  // candidates in a row costlier than the best
+    for (int e = auto_k_min_log2; e <= auto_k_max_log2 && worse < 2; ++e) {
+        Layout T = L;
+        set_resolution(T, b, std::ldexp(1.0, e), gp.max_resolution);
+        if (e > auto_k_min_log2 && T.cells > auto_max_cells) break;
+        if (T.res[0] == prev[0] && T.res[1] == prev[1] && T.res[2] == prev[2]) continue;
+        for (int a = 0; a < 3; ++a) prev[a] = T.res[a];
+        double lbar = 0;
+        cell_stats(T, s, &T.items, &lbar);
+        const double a_cell = T.cell[0] * T.cell[1] + T.cell[1] * T.cell[2] +
+                              T.cell[2] * T.cell[0];
+        const double p = a_cell / a_box;
+        const double cost = cm.step * double(T.cells) * p + cm.list * lbar +
+                            cm.line * double(T.items) * p;
+        if (cost < best_cost)
+            best_cost = cost, best = T, worse = 0;
+        else
+            ++worse;
+    }
+    L = best;
+}
+
+template <class S>
+Layout make_layout(const SceneDesc& s, const GridParams& gp) {
+    Layout L{};
+    L.prims = prim_total(s);
+    const SceneBox b = scene_box(s, L.prims);
+    L.extent = b.extent;
+    if (gp.cells_per_primitive > 0) {
+        set_resolution(L, b, double(gp.cells_per_primitive), gp.max_resolution);
+        L.items = count_items(L, s);
+    } else {
+        choose_resolution(L, b, s, gp, sizeof(S) == sizeof(float) ? cost_f32 : cost_f64);
     }
     L.smooth = 0;
     for (uint32_t i = 0; i < s.triangle_count; ++i) L.smooth += s.triangles[i].has_normals ? 1 : 0;
@@ -146,56 +363,6 @@ Layout make_layout(const SceneDesc& s, const GridParams& gp) {
     L.off_items = at;
     L.bytes_without_items = at;
     return L;
-}
-
-/// Calls f(cell index) for every cell primitive p touches. The tests are conservative by a
-/// margin of a millionth of the extent so that rounding in the traversal never finds a
-/// primitive in a cell that does not list it.
-template <class F>
-void for_each_cell(const Layout& L, const SourcePrim& p, const SceneDesc& s, F&& f) {
-    const double margin = 1e-6 * L.extent;
-    int32_t lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-        lo[k] = int32_t(std::floor((p.box.lo[k] - margin - L.bmin[k]) / L.cell[k]));
-        hi[k] = int32_t(std::floor((p.box.hi[k] + margin - L.bmin[k]) / L.cell[k]));
-        lo[k] = std::clamp(lo[k], 0, L.res[k] - 1);
-        hi[k] = std::clamp(hi[k], 0, L.res[k] - 1);
-    }
-    for (int32_t z = lo[2]; z <= hi[2]; ++z)
-        for (int32_t y = lo[1]; y <= hi[1]; ++y)
-            for (int32_t x = lo[0]; x <= hi[0]; ++x) {
-                const int32_t c[3] = {x, y, z};
-                double centre[3], half[3];
-                for (int k = 0; k < 3; ++k) {
-                    half[k] = 0.5 * L.cell[k] + margin;
-                    centre[k] = L.bmin[k] + (c[k] + 0.5) * L.cell[k];
-                }
-                bool touch = true;
-                if (p.planar) {
-                    const double r = half[0] * std::fabs(p.n[0]) + half[1] * std::fabs(p.n[1]) +
-                                     half[2] * std::fabs(p.n[2]);
-                    const double dist =
-                        p.n[0] * centre[0] + p.n[1] * centre[1] + p.n[2] * centre[2] - p.d;
-                    touch = std::fabs(dist) <= r;
-                } else if (p.kind == prim_sphere) {
-                    const Sphere& q = s.spheres[p.index];
-                    const double cc[3] = {q.centre.x, q.centre.y, q.centre.z};
-                    double d2 = 0;
-                    for (int k = 0; k < 3; ++k) {
-                        const double e = std::max(0.0, std::fabs(cc[k] - centre[k]) - half[k]);
-                        d2 += e * e;
-                    }
-                    touch = d2 <= double(q.radius) * double(q.radius);
-                }
-                if (touch) f(uint32_t((z * L.res[1] + y) * L.res[0] + x));
-            }
-}
-
-uint64_t count_items(const Layout& L, const SceneDesc& s) {
-    uint64_t n = 0;
-    for (uint32_t i = 0; i < L.prims; ++i)
-        for_each_cell(L, source_prim(s, i), s, [&](uint32_t) { ++n; });
-    return n;
 }
 
 template <class S>
@@ -285,7 +452,7 @@ template <class S>
 Status build(const SceneDesc& s, const GridParams& gp, void* mem, size_t bytes, Grid* out,
              Diagnostic* diag) {
     const Layout L = make_layout<S>(s, gp);
-    const uint64_t items = count_items(L, s);
+    const uint64_t items = L.items;
     if (items >= 0xffffffffull)
         return fail(diag, Status::out_of_range, "grid: %llu cell entries exceed 32 bits",
                     static_cast<unsigned long long>(items));
@@ -346,9 +513,9 @@ Status build(const SceneDesc& s, const GridParams& gp, void* mem, size_t bytes, 
 }
 
 Status check_params(const GridParams& gp, Diagnostic* diag) {
-    if (!(gp.cells_per_primitive > 0 && gp.cells_per_primitive <= 1024))
+    if (!(gp.cells_per_primitive >= 0 && gp.cells_per_primitive <= 1024))
         return fail(diag, Status::invalid_argument,
-                    "grid: cells_per_primitive %g not in (0, 1024]",
+                    "grid: cells_per_primitive %g not 0 (automatic) or in (0, 1024]",
                     double(gp.cells_per_primitive));
     if (gp.max_resolution < 1 || gp.max_resolution > 1024)
         return fail(diag, Status::invalid_argument, "grid: max_resolution %u not in 1..1024",
@@ -369,7 +536,7 @@ Status grid_required_bytes(const SceneDesc& s, const GridParams& gp, size_t* byt
     if (Status st = check_params(gp, diag); st != Status::ok) return st;
     const Layout L = gp.precision == Precision::f64 ? make_layout<double>(s, gp)
                                                     : make_layout<float>(s, gp);
-    *bytes = L.bytes_without_items + sizeof(uint32_t) * size_t(count_items(L, s));
+    *bytes = L.bytes_without_items + sizeof(uint32_t) * size_t(L.items);
     return Status::ok;
 }
 
