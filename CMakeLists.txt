@@ -46,7 +46,7 @@ target_include_directories(lmm
     PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/lib/src" "${CMAKE_CURRENT_SOURCE_DIR}/ports/${LMM_PORT}")
 target_compile_options(lmm PRIVATE
     -Wall -Wextra -Wconversion -Wdouble-promotion -Werror
-    -Wno-error=uninitialized -Wno-error=maybe-uninitialized
+    -Wno-error=uninitialized -Wno-maybe-uninitialized
     -fno-exceptions -fno-rtti)
 
 # Host tools: NFF reader, image I/O, render jobs.

@@ -17,7 +17,7 @@ BUILD     ?= build-make
 SETUP     ?= scripts/setup-debian.sh
 
 STD       := -std=c++17
-LIB_WARN  := -Wall -Wextra -Wconversion -Wdouble-promotion -Werror -Wno-error=uninitialized -Wno-error=maybe-uninitialized
+LIB_WARN  := -Wall -Wextra -Wconversion -Wdouble-promotion -Werror -Wno-error=uninitialized -Wno-maybe-uninitialized
 LIB_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) $(LIB_WARN) -fno-exceptions -fno-rtti \
              -Ilib/include -Ilib/src -Iports/$(PORT)
 HOST_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) -Wall -Wextra -Ilib/include -Idemo

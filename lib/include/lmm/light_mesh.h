@@ -4,8 +4,8 @@
 // eps = 1e-5 x diagonal to any surface).
 //
 // Storage: bricks of 4x4x4 nodes. A dense bitmap (one bit per brick) with a rank table says
-// which bricks hold nodes; each such brick has a 20-byte record (64-bit node mask, index of
-// its first node, its dense brick index, and a class word that summarises which of its nodes
+// which bricks hold nodes; each such brick has a 24-byte record (64-bit node mask, index of
+// its first node, and two class fields, a 64-bit mask and a word, that say which of its nodes
 // share one visibility, for the exact shortcuts of rendering); node payloads are
 // `light_count` bytes each. A byte q means visibility q / 255 (for
 // light i, v = q * s_i / 255 with s_i = 1 without refraction), rounded half up:

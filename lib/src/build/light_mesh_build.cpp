@@ -149,7 +149,7 @@ Sizes layout(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nod
     z.off_rank = at, at = align_up(at + 4 * words);
     z.off_mask = at, at = align_up(at + 8 * bricks);
     z.off_first = at, at = align_up(at + 4 * bricks);
-    z.off_coord = at, at = align_up(at + 4 * bricks);
+    z.off_coord = at, at = align_up(at + 8 * bricks);
     z.off_uniform = at, at = align_up(at + 4 * bricks);
     z.off_q = at, at = align_up(at + size_t(nodes) * lights);
     z.total = at;
@@ -193,7 +193,8 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     auto* brick_rank = reinterpret_cast<uint32_t*>(base + z.off_rank);
     auto* node_mask = reinterpret_cast<uint64_t*>(base + z.off_mask);
     auto* node_first = reinterpret_cast<uint32_t*>(base + z.off_first);
-    auto* coord = reinterpret_cast<uint32_t*>(base + z.off_coord);
+    auto* class_a = reinterpret_cast<uint64_t*>(base + z.off_coord);
+    std::memset(class_a, 0, 8 * size_t(bricks));
     auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
     auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
     std::memset(uniform, 0, 4 * size_t(bricks));
@@ -205,7 +206,6 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
         brick_bits[b >> 6] |= uint64_t(1) << (b & 63);
         node_mask[ub] = m;
         node_first[ub] = first;
-        coord[ub] = uint32_t(b);
         first += uint32_t(__builtin_popcountll(m));
         ++ub;
     });
@@ -225,7 +225,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->brick_rank = brick_rank;
     d->node_mask = node_mask;
     d->node_first = node_first;
-    d->brick_index = coord;
+    d->class_a = class_a;
     d->brick_class = uniform;
     d->q = q;
 

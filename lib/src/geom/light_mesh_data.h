@@ -14,7 +14,7 @@ struct LightMeshData {
     const uint32_t* brick_rank;   // used bricks before each 64-bit word of brick_bits
     const uint64_t* node_mask;    // per used brick: which of its 64 nodes are stored
     const uint32_t* node_first;   // per used brick: index of its first stored node
-    const uint32_t* brick_index;  // per used brick: its index in the dense brick order
+    uint64_t* class_a;            // per used brick: the stored nodes of class A (see below)
     // Per used brick, a class word: its nodes fall into class A (the bytes of its first stored
     // node) and class B (all others). Bits 0-11: box of A, bits 12-23: box of B (each lo i, j,
     // k then hi i, j, k within the brick, 2 bits apiece); bits 24-29: stored index of B's first
@@ -22,9 +22,19 @@ struct LightMeshData {
     uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
 
-    /// Brick coordinates of used brick ub.
+    /// Brick coordinates of used brick ub: the ub-th set bit of brick_bits, found by a binary
+    /// search of the rank table and a select within its word.
     void brick_xyz(uint32_t ub, int32_t* bi, int32_t* bj, int32_t* bk) const {
-        const uint32_t b = brick_index[ub];
+        const uint32_t words = (uint32_t(bdims[0]) * uint32_t(bdims[1]) * uint32_t(bdims[2]) + 63) / 64;
+        uint32_t lo = 0, hi = words;  // the last word w with brick_rank[w] <= ub
+        while (hi - lo > 1) {
+            const uint32_t mid = (lo + hi) / 2;
+            if (brick_rank[mid] <= ub) lo = mid;
+            else hi = mid;
+        }
+        uint64_t word = brick_bits[lo];
+        for (uint32_t skip = ub - brick_rank[lo]; skip; --skip) word &= word - 1;
+        const uint32_t b = lo * 64 + uint32_t(__builtin_ctzll(word));
         *bi = int32_t(b % uint32_t(bdims[0]));
         *bj = int32_t((b / uint32_t(bdims[0])) % uint32_t(bdims[1]));
         *bk = int32_t(b / (uint32_t(bdims[0]) * uint32_t(bdims[1])));

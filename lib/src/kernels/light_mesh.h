@@ -9,7 +9,7 @@
 // - Uniform probe: each brick records two classes of nodes (those with its first node's bytes
 //   and the rest) with their bounding boxes. When every class that some node of D(P) could
 //   come from holds one common value, one node in front of P settles D(P) without listing the
-//   candidates; lanes on one primitive share one such probe.
+//   candidates; the lanes of a packet on one primitive share one such probe.
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
@@ -84,10 +84,12 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     int first_b = -1;
     bool b_uniform = true;
     const uint64_t mask = m.node_mask[ub];
+    uint64_t class_a = 0;
     int c = 0;
     for (int nb = 0; nb < 64 && c < n; ++nb) {
         if (!((mask >> nb) & 1)) continue;
         const int cls = same(c, 0) ? 0 : 1;
+        if (cls == 0) class_a |= uint64_t(1) << nb;
         if (cls == 1) {
             if (first_b < 0) first_b = c;
             else b_uniform = b_uniform && same(c, first_b);
@@ -107,6 +109,7 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     word |= uint32_t(b_uniform ? 1 : 0) << 30;
     word |= uint32_t(first_b < 0 ? 1 : 0) << 31;
     m.brick_class[ub] = word;
+    m.class_a[ub] = class_a;
 }
 
 /// Which lanes' points P (shading normal n) some node of the packed box (node indices within
@@ -115,7 +118,7 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
 template <class Real, class S>
 num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
                               const Vec3<Real>& n, int32_t bi, int32_t bj, int32_t bk,
-                              uint32_t box) {
+                              uint32_t box, const Prim<S>* inside_of) {
     auto at = [box](int k) { return int32_t((box >> (2 * k)) & 3u); };
     const Vec3<Real> b0(lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2)));
     const Vec3<Real> b1(lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5)));
@@ -123,7 +126,20 @@ num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
     const Vec3<Real> far(num::select(n.x > zero, b1.x, b0.x), num::select(n.y > zero, b1.y, b0.y),
                          num::select(n.z > zero, b1.z, b0.z));
     const Vec3<Real> gap = vmax(vmax(b0 - P, P - b1), Vec3<Real>(zero, zero, zero));
-    return (dot(far - P, n) > Real(lm.eps)) & (dot(gap, gap) <= Real(lm.r2));
+    const num::Mask<Real> reach = (dot(far - P, n) > Real(lm.eps)) & (dot(gap, gap) <= Real(lm.r2));
+    if (!inside_of) return reach;
+    // Only nodes inside the solid count (OwnMode): a box wholly outside it is unreachable.
+    const Vec3<S> s0(lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2)));
+    const Vec3<S> s1(lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5)));
+    if (inside_of->kind == prim_sphere) {
+        const Vec3<S> c = inside_of->a;
+        const Vec3<S> e = vmax(vmax(s0 - c, c - s1), Vec3<S>(S(0), S(0), S(0)));
+        return dot(e, e) < inside_of->b.y ? reach : num::Mask<Real>(false);
+    }
+    const bool overlap = s0.x < inside_of->b.x && s1.x > inside_of->a.x &&
+                         s0.y < inside_of->b.y && s1.y > inside_of->a.y &&
+                         s0.z < inside_of->b.z && s1.z > inside_of->a.z;
+    return overlap ? reach : num::Mask<Real>(false);
 }
 
 /// Lattice index box of the nodes within r of the points box [plo, phi], clamped to the
@@ -148,7 +164,8 @@ void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>
 template <class Real, class S>
 const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Real>& P,
                                       const Vec3<Real>& n, const num::Mask<Real>& lanes,
-                                      const int32_t lo[3], const int32_t hi[3]) {
+                                      const int32_t lo[3], const int32_t hi[3],
+                                      const Prim<S>* inside_of) {
     const uint8_t* ref = nullptr;
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
@@ -157,10 +174,11 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
                 if (ub < 0) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                const bool a = num::any(lanes & box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu));
+                const bool a = num::any(
+                    lanes & box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu, inside_of));
                 const bool b = !(cls >> 31) &&
                                num::any(lanes & box_reachable(lm, P, n, bi, bj, bk,
-                                                              (cls >> 12) & 0xfffu));
+                                                              (cls >> 12) & 0xfffu, inside_of));
                 if (a && b) return nullptr;
                 if (!a && !b) continue;
                 if (b && !((cls >> 30) & 1u)) return nullptr;
@@ -195,19 +213,11 @@ bool front_node_near(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>
     return false;
 }
 
-/// Shortcut probe: when every node P could use (steps 1-2) stores one common value and no
-/// primitive can block a segment, one stored node in front of P settles D(P). Returns the
-/// common bytes, or null (the caller then forms D(P) in full).
-template <class S>
-const uint8_t* uniform_probe(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>& n,
-                             const int32_t lo[3], const int32_t hi[3]) {
-    const uint8_t* ref = common_reachable_bytes(lm, P, n, true, lo, hi);
-    return ref && front_node_near(lm, P, n, lo, hi) ? ref : nullptr;
-}
-
 /// Candidate nodes of a point are at most (2 kI + 1)^3 (the lattice points of a cube of edge
-/// 2r).
-constexpr int max_candidates = 9 * 9 * 9;
+/// 2r), plus a node each way of rounding slack (candidate_box); they span at most 4 bricks
+/// per axis.
+constexpr int max_candidates = 11 * 11 * 11;
+constexpr int max_candidate_bricks = 4 * 4 * 4;
 
 /// Brick-local node offsets (i, j, k) of node bit nb = (k * 4 + j) * 4 + i, as numbers, with a
 /// packet's worth of padding so that any lane count loads whole packets.
@@ -322,41 +332,49 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     int nn = -1;
     if (shortcuts) {
         // Segments from the offset origin reach at most r + offset from P; the margin covers
-        // rounding.
+        // rounding. (A per-point uniform probe as in lmm_group_probe costs more than the
+        // brick-wise listing below saves; measured on fig1.)
         nn = near_primitives(g, P, P, lm.r + S(3) * g.spawn_offset, own, own_mode == own_tested,
                              near);
-        if (nn == 0 && own_mode == own_free) {  // (inside a solid: the full path below)
-            if (const uint8_t* q = uniform_probe(lm, P, n, lo, hi)) {
-                ++cnt.points;
-                for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(q[li]) / S(255);
-                return 1;
-            }
-        }
     }
-    int nc = 0;
-    bool uniform = shortcuts;
-    const Real ids = lane_ids<Real>();
+    // Steps 1-2 brick by brick, on packets of a brick's nodes. The nodes that pass are kept as
+    // bit masks per brick; only segment tests (step 3 with primitives near) need them listed.
+    // Uniformity is tracked by class (brick_summary): class A nodes share their brick's first
+    // bytes, class B nodes share bytes when the class word says so.
+    const bool list_nodes = nn != 0;
+    const bool inside_only = shortcuts && own_mode == own_blocks_outside;
     const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     alignas(64) S px[L], py[L], pz[L];
     const Vec3<Real> Pv(P), nv(n);
     const Real r2(lm.r2), eps(lm.eps), h(lm.h);
     const BrickOffsets<S>& off = brick_offsets<S>;
-    const bool inside_only = shortcuts && own_mode == own_blocks_outside;
+    uint32_t passed_brick[max_candidate_bricks];
+    uint64_t passed_bits[max_candidate_bricks];
+    int np = 0, nc = 0, count = 0;
+    bool uniform = shortcuts;
+    const uint8_t* ref = nullptr;
+    auto same_as_ref = [&](const uint8_t* q) {
+        if (!ref) ref = q;
+        for (uint32_t li = 0; li < lm.lights; ++li)
+            if (q[li] != ref[li]) return false;
+        return true;
+    };
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                const int64_t ub = lm.find_brick(bi, bj, bk);
-                if (ub < 0) continue;
+                const int64_t found = lm.find_brick(bi, bj, bk);
+                if (found < 0) continue;
+                const uint32_t ub = uint32_t(found);
                 const uint64_t stored = lm.node_mask[ub];
                 const uint64_t m = stored & box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi,
                                                      lo[1] - 4 * bj, hi[1] - 4 * bj,
                                                      lo[2] - 4 * bk, hi[2] - 4 * bk);
                 if (!m) continue;
                 const Vec3<Real> base_idx(Real(S(4 * bi)), Real(S(4 * bj)), Real(S(4 * bk)));
+                uint64_t pass_bits = 0;
                 for (int base = 0; base < 64; base += L) {
                     const uint32_t want = uint32_t(m >> base) & lane_bits;
                     if (!want) continue;
-                    // Steps 1-2 for a packet of the brick's nodes.
                     const Vec3<Real> x(
                         Real(lm.origin.x) + h * (base_idx.x + num::load<Real>(off.i + base)),
                         Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
@@ -368,42 +386,59 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                     if (inside_only) ok = ok & inside_solid(g.prims[own], x);
                     uint32_t pass = want & num::bits(ok);
                     if (!pass) continue;
+                    pass_bits |= uint64_t(pass) << base;
+                    if (!list_nodes) continue;
                     num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
                     for (; pass; pass &= pass - 1) {
                         const int lane = __builtin_ctz(pass);
-                        const int nb = base + lane;
-                        const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
-                        const size_t id = size_t(lm.node_first[ub]) + size_t(__builtin_popcountll(below));
+                        const uint64_t below = stored & ((uint64_t(1) << (base + lane)) - 1);
+                        const size_t id = size_t(lm.node_first[ub]) +
+                                          size_t(__builtin_popcountll(below));
                         xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
-                        qp[nc] = lm.q + id * lm.lights;
-                        if (uniform && nc > 0)
-                            for (uint32_t li = 0; li < lm.lights; ++li)
-                                uniform = uniform && qp[nc][li] == qp[0][li];
-                        ++nc;
+                        qp[nc++] = lm.q + id * lm.lights;
                     }
                 }
+                if (!pass_bits) continue;
+                count += __builtin_popcountll(pass_bits);
+                passed_brick[np] = ub, passed_bits[np++] = pass_bits;
+                if (uniform) {
+                    const uint32_t cls = lm.brick_class[ub];
+                    const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+                    if (pass_bits & lm.class_a[ub]) uniform = same_as_ref(first);
+                    if (uniform && (pass_bits & ~lm.class_a[ub]))
+                        uniform = ((cls >> 30) & 1u) &&
+                                  same_as_ref(first + size_t((cls >> 24) & 63u) * lm.lights);
+                }
             }
-    (void)ids;
     ++cnt.points;
-    if (nc == 0) {
+    if (count == 0) {
         ++cnt.fallbacks;
         return 0;
     }
-    for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
-    const Vec3<S> o = P + ng * g.spawn_offset;
-    const Vec3<Real> ov(o);
     uint32_t sum[max_lights];
     for (uint32_t li = 0; li < lm.lights; ++li) sum[li] = 0;
     int m = 0;
     if (nn == 0) {
+        // No primitive can block: D(P) is every candidate.
         if (uniform) {
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(qp[0][li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(ref[li]) / S(255);
             return 1;
         }
-        for (int c = 0; c < nc; ++c)
-            for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += qp[c][li];
-        m = nc;
+        for (int b = 0; b < np; ++b) {
+            const uint64_t stored = lm.node_mask[passed_brick[b]];
+            const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * lm.lights;
+            for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
+                const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
+                const uint8_t* q = q0 + size_t(__builtin_popcountll(below)) * lm.lights;
+                for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += q[li];
+            }
+        }
+        m = count;
     }
+    for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
+    const Vec3<S> o = P + ng * g.spawn_offset;
+    const Vec3<Real> ov(o);
+    const Real ids = lane_ids<Real>();
     for (int base = 0; base < nc && nn != 0; base += L) {
         const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
                            num::load<Real>(zs + base));
@@ -426,7 +461,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
         if (uniform) {
             if (!seen) continue;
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(qp[0][li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(ref[li]) / S(255);
             return 1;
         }
         for (; seen; seen &= seen - 1) {
@@ -475,7 +510,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     num::Mask<Real> lanes(false);
     for (uint32_t b = group; b; b &= b - 1)
         lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
-    const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi);
+    const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi, inside_of);
     if (!ref) return 0;
     uint32_t settled = 0;
     for (uint32_t b = group; b; b &= b - 1) {
