@@ -269,6 +269,13 @@ num::Mask<Real> inside_solid(const Prim<S>& p, const Vec3<Real>& x) {
 /// At most this many near primitives are gathered; a point with more walks the grid instead.
 constexpr int max_near = 32;
 
+/// Segments from the offset origin reach at most r + spawn offset from P; the margin covers
+/// rounding.
+template <class S>
+inline S near_radius(const GridData<S>& g, const LightMeshData<S>& lm) {
+    return lm.r + S(3) * g.spawn_offset;
+}
+
 /// Indices of the primitives other than `own` (when own cannot block) whose bounding boxes
 /// come within `radius` of the points box [plo, phi] (a point: plo = phi). Returns -1 when
 /// there are more than max_near.
@@ -312,6 +319,13 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
     return n;
 }
 
+/// Primitives near a point or a group of points (near_primitives); count -1: too many, walk
+/// the grid.
+struct NearList {
+    int count = -1;
+    uint32_t ids[max_near];
+};
+
 struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
 };
@@ -322,21 +336,25 @@ struct LmmCounters {
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
                    const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, int own_mode,
-                   bool shortcuts, S* vbar, LmmCounters& cnt) {
+                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
     const uint8_t* qp[max_candidates];
     int32_t lo[3], hi[3];
     candidate_box(lm, P, P, lo, hi);
-    uint32_t near[max_near];
-    int nn = -1;
+    NearList local;
+    const NearList* nl = &local;
     if (shortcuts) {
         // Segments from the offset origin reach at most r + offset from P; the margin covers
-        // rounding. (A per-point uniform probe as in lmm_group_probe costs more than the
-        // brick-wise listing below saves; measured on fig1.)
-        nn = near_primitives(g, P, P, lm.r + S(3) * g.spawn_offset, own, own_mode == own_tested,
-                             near);
+        // rounding. A group's list (a superset: its points' union) serves each of its points.
+        // (A per-point uniform probe as in lmm_group_probe costs more than the brick-wise
+        // listing below saves; measured on fig1.)
+        if (given) nl = given;
+        else local.count = near_primitives(g, P, P, near_radius(g, lm), own,
+                                           own_mode == own_tested, local.ids);
     }
+    const int nn = nl->count;
+    const uint32_t* near = nl->ids;
     // Steps 1-2 brick by brick, on packets of a brick's nodes. The nodes that pass are kept as
     // bit masks per brick; only segment tests (step 3 with primitives near) need them listed.
     // Uniformity is tracked by class (brick_summary): class A nodes share their brick's first
@@ -483,11 +501,12 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
 /// of it (so that `own_mode` is common): one near-primitive query and one class walk over
 /// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
-/// the lanes it settles and returns their bits; the others need lmm_visibility.
+/// the lanes it settles and returns their bits; the others need lmm_visibility, which takes
+/// the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
                          const Vec3<Real>& n, uint32_t group, uint32_t own, int own_mode,
-                         S (*vbar)[num::lanes<Real>], LmmCounters& cnt) {
+                         S (*vbar)[num::lanes<Real>], NearList& near, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
@@ -499,10 +518,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         const Vec3<S> p(px[k], py[k], pz[k]);
         plo = vmin(plo, p), phi = vmax(phi, p);
     }
-    uint32_t near[max_near];
-    if (near_primitives(g, plo, phi, lm.r + S(3) * g.spawn_offset, own, own_mode == own_tested,
-                        near) != 0)
-        return 0;
+    near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, own_mode == own_tested,
+                                 near.ids);
+    if (near.count != 0) return 0;
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);

@@ -179,7 +179,12 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 use_mesh[k] = S(0);
                 if (((hits >> k) & 1) && lit_any[k] != S(0)) need |= 1u << k;
             }
-            // Lanes on one primitive and side share one probe of their neighbourhoods.
+            // Lanes on one primitive and side share one probe of their neighbourhoods and one
+            // near-primitive list.
+            NearList group_near[L];
+            int lane_group[L];
+            int groups = 0;
+            for (int k = 0; k < L; ++k) lane_group[k] = -1;
             for (uint32_t todo = cx.params.lmm_shortcuts && L > 1 ? need : 0; todo;) {
                 const int k0 = __builtin_ctz(todo);
                 uint32_t group = 0;
@@ -191,7 +196,10 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 if (__builtin_popcount(group) < 2) continue;
                 const uint32_t settled =
                     lmm_group_probe<Real>(g, *cx.mesh, P, ns, group, uint32_t(prim_id[k0]),
-                                          own_mode(k0), vbar, cx.lmm);
+                                          own_mode(k0), vbar, group_near[groups], cx.lmm);
+                for (uint32_t b = group & ~settled; b; b &= b - 1)
+                    lane_group[__builtin_ctz(b)] = groups;
+                ++groups;
                 for (uint32_t b = settled; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
                 from_mesh |= settled;
                 need &= ~settled;
@@ -203,7 +211,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
                     Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_mode(k), cx.params.lmm_shortcuts,
-                    vb, cx.lmm);
+                    lane_group[k] < 0 ? nullptr : &group_near[lane_group[k]], vb, cx.lmm);
                 if (m == 0) continue;
                 use_mesh[k] = S(1);
                 from_mesh |= 1u << k;
