@@ -238,15 +238,31 @@ constexpr BrickOffsets<S> make_brick_offsets() {
 template <class S>
 inline constexpr BrickOffsets<S> brick_offsets = make_brick_offsets<S>();
 
+/// Node bits of a brick whose local coordinate on one axis (node bit = (k * 4 + j) * 4 + i)
+/// lies in [lo, hi], for lo, hi in 0..3: tables, since every point asks for several bricks.
+struct AxisMasks {
+    uint64_t i[4][4], j[4][4], k[4][4];
+};
+constexpr AxisMasks make_axis_masks() {
+    AxisMasks m{};
+    for (int lo = 0; lo < 4; ++lo)
+        for (int hi = lo; hi < 4; ++hi)
+            for (int t = lo; t <= hi; ++t) {
+                m.i[lo][hi] |= 0x1111111111111111ull << t;
+                m.j[lo][hi] |= 0x000f000f000f000full << (4 * t);
+                m.k[lo][hi] |= 0xffffull << (16 * t);
+            }
+    return m;
+}
+inline constexpr AxisMasks axis_masks = make_axis_masks();
+
 /// Node bits of a brick whose local coordinates lie in [i0, i1] x [j0, j1] x [k0, k1]
-/// (clamped to 0..3).
+/// (clamped to 0..3; the brick is known to meet the box).
 inline uint64_t box_mask(int32_t i0, int32_t i1, int32_t j0, int32_t j1, int32_t k0,
                          int32_t k1) {
-    uint64_t mi = 0, mj = 0, mk = 0;
-    for (int32_t t = std::max(i0, 0); t <= std::min(i1, 3); ++t) mi |= 0x1111111111111111ull << t;
-    for (int32_t t = std::max(j0, 0); t <= std::min(j1, 3); ++t) mj |= 0x000f000f000f000full << (4 * t);
-    for (int32_t t = std::max(k0, 0); t <= std::min(k1, 3); ++t) mk |= 0xffffull << (16 * t);
-    return mi & mj & mk;
+    auto c = [](int32_t v) { return v < 0 ? 0 : (v > 3 ? 3 : v); };
+    return axis_masks.i[c(i0)][c(i1)] & axis_masks.j[c(j0)][c(j1)] &
+           axis_masks.k[c(k0)][c(k1)];
 }
 
 /// How P's own primitive takes part in step 3 (the shortcuts only; the literal way tests it
@@ -453,7 +469,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         }
         m = count;
     }
-    for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
+    if (nn != 0)  // pad the last node packet for the segment tests
+        for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
     const Vec3<S> o = P + ng * g.spawn_offset;
     const Vec3<Real> ov(o);
     const Real ids = lane_ids<Real>();
