@@ -169,7 +169,8 @@ int main(int argc, char** argv) {
             "\"reflect_rays\":%llu,\"refract_rays\":%llu,\"tir_events\":%llu,"
             "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"dense_nodes\":%llu,"
             "\"mesh_bytes\":%zu,\"dense_bytes\":%zu,\"grid_bytes\":%zu,\"mean_m\":%.4f,"
-            "\"fallback_share\":%.6f,\"grid_ms\":%.3f,\"build_ms\":%.3f,\"render_ms\":%.3f}\n",
+            "\"fallback_share\":%.6f,\"grid_ms\":%.3f,\"mesh_init_ms\":%.3f,\"mesh_compute_ms\":%.3f,"
+            "\"build_ms\":%.3f,\"render_ms\":%.3f}\n",
             stem(scene_path).c_str(), opt.method == Method::lmm ? "lmm" : "rrta",
             opt.path == Path::simd ? "simd" : "reference",
             opt.path == Path::simd ? detail::simd_arch_name() : "double",
@@ -180,8 +181,8 @@ int main(int argc, char** argv) {
             (unsigned long long)s.lmm_points, (unsigned long long)s.lmm_full_points,
             (unsigned long long)s.node_tests, (unsigned long long)prep.mesh.stored_nodes,
             (unsigned long long)prep.mesh.dense_nodes, prep.mesh.bytes, prep.mesh.dense_bytes,
-            prep.grid.bytes, mean_m, fallback, prep.grid_ms,
-            prep.mesh_init_ms + prep.mesh_compute_ms, frame.render_ms);
+            prep.grid.bytes, mean_m, fallback, prep.grid_ms, prep.mesh_init_ms,
+            prep.mesh_compute_ms, prep.mesh_init_ms + prep.mesh_compute_ms, frame.render_ms);
     }
     return 0;
 }

@@ -96,6 +96,20 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         gap2 += e * e;
                     }
                     if (gap2 > reach_r * reach_r) continue;
+                    if (p.kind == prim_sphere) {
+                        // The shell R - r .. R + r around the centre must meet the box.
+                        S near2 = S(0), far2 = S(0);
+                        for (int a = 0; a < 3; ++a) {
+                            const S lo_d = blo[a] - p.a[a], hi_d = bhi[a] - p.a[a];
+                            const S e = std::max(std::max(lo_d, -hi_d), S(0));
+                            near2 += e * e;
+                            const S f = std::max(std::fabs(lo_d), std::fabs(hi_d));
+                            far2 += f * f;
+                        }
+                        const S outer = p.b.x + reach_r, inner = p.b.x - reach_r;
+                        if (near2 > outer * outer || (inner > S(0) && far2 < inner * inner))
+                            continue;
+                    }
                     if (p.kind == prim_polygon || p.kind == prim_triangle) {
                         const Vec3<S> nrm = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
                         const S off = p.kind == prim_polygon ? p.b.x : dot(nrm, p.a);
@@ -177,38 +191,55 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     const GridData<S>& g = grid_data<S>(grid.data);
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
-    uint64_t bricks = 0, nodes = 0;
-    for_each_brick(g, s, L, [&](int32_t, int32_t, int32_t, uint64_t m) {
-        ++bricks;
-        nodes += uint64_t(__builtin_popcountll(m));
-    });
-    const Sizes z = layout(L, s.light_count, bricks, nodes);
-    if (!mem || bytes < z.total) return too_small(diag, "light mesh memory", z.total, bytes);
-    if (reinterpret_cast<uintptr_t>(mem) % memory_alignment)
+    if (mem && reinterpret_cast<uintptr_t>(mem) % memory_alignment)
         return fail(diag, Status::misaligned, "light mesh memory: not aligned to %u bytes",
                     unsigned(memory_alignment));
+    // One walk: each non-empty brick's (dense index, node mask) is kept at the top of the
+    // caller's block, growing down, while the counts accumulate; the layout then puts the
+    // final arrays at the bottom. Those lie below the records (the block holds at least
+    // 24 bytes per brick before the payload, the records take 12), so moving them is safe.
+    struct Record {
+        uint64_t mask;
+        uint32_t dense;
+    };
+    const size_t front = layout(L, s.light_count, 0, 0).total;
     char* base = static_cast<char*>(mem);
+    uint64_t bricks = 0, nodes = 0;
+    bool room = mem != nullptr;
+    for_each_brick(g, s, L, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
+        ++bricks;
+        nodes += uint64_t(__builtin_popcountll(m));
+        const size_t used = size_t(bricks) * sizeof(Record);
+        room = room && front + used <= bytes;
+        if (!room) return;
+        Record rec{m, uint32_t((uint64_t(bk) * L.bdims[1] + bj) * L.bdims[0] + bi)};
+        std::memcpy(base + bytes - used, &rec, sizeof rec);
+    });
+    const Sizes z = layout(L, s.light_count, bricks, nodes);
+    if (!mem || !room || bytes < z.total)
+        return too_small(diag, "light mesh memory", z.total, bytes);
     auto* d = reinterpret_cast<LightMeshData<S>*>(base);
     auto* brick_bits = reinterpret_cast<uint64_t*>(base + z.off_bits);
     auto* brick_rank = reinterpret_cast<uint32_t*>(base + z.off_rank);
     auto* node_mask = reinterpret_cast<uint64_t*>(base + z.off_mask);
     auto* node_first = reinterpret_cast<uint32_t*>(base + z.off_first);
     auto* class_a = reinterpret_cast<uint64_t*>(base + z.off_coord);
-    std::memset(class_a, 0, 8 * size_t(bricks));
     auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
     auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
-    std::memset(uniform, 0, 4 * size_t(bricks));
     const uint64_t words = (L.bricks_dense + 63) / 64;
     std::memset(brick_bits, 0, 8 * words);
-    uint32_t ub = 0, first = 0;
-    for_each_brick(g, s, L, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
-        const uint64_t b = (uint64_t(bk) * L.bdims[1] + bj) * L.bdims[0] + bi;
-        brick_bits[b >> 6] |= uint64_t(1) << (b & 63);
-        node_mask[ub] = m;
+    uint32_t first = 0;
+    for (uint64_t ub = 0; ub < bricks; ++ub) {
+        Record rec;
+        std::memcpy(&rec, base + bytes - size_t(ub + 1) * sizeof(Record), sizeof rec);
+        brick_bits[rec.dense >> 6] |= uint64_t(1) << (rec.dense & 63);
+        node_mask[ub] = rec.mask;
         node_first[ub] = first;
-        first += uint32_t(__builtin_popcountll(m));
-        ++ub;
-    });
+        first += uint32_t(__builtin_popcountll(rec.mask));
+    }
+    // The records are consumed; the rest of the block may be cleared.
+    std::memset(class_a, 0, 8 * size_t(bricks));
+    std::memset(uniform, 0, 4 * size_t(bricks));
     uint32_t rank = 0;
     for (uint64_t w = 0; w < words; ++w) {
         brick_rank[w] = rank;
