@@ -248,7 +248,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     std::memset(q, 0, size_t(nodes) * s.light_count);
 
     d->origin = L.origin;
-    d->h = L.h, d->r = L.r, d->r2 = L.r * L.r, d->eps = L.eps;
+    d->h = L.h, d->inv_h = S(1) / L.h, d->r = L.r, d->r2 = L.r * L.r, d->eps = L.eps;
     for (int k = 0; k < 3; ++k) d->dims[k] = L.dims[k], d->bdims[k] = L.bdims[k];
     d->lights = s.light_count;
     d->bricks = uint32_t(bricks);

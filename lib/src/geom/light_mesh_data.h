@@ -7,7 +7,7 @@ namespace lmm::detail {
 template <class S>
 struct LightMeshData {
     Vec3<S> origin;  // node (0,0,0): bounding box minimum minus r
-    S h, r, r2, eps;
+    S h, inv_h, r, r2, eps;
     int32_t dims[3], bdims[3];
     uint32_t lights, bricks;
     const uint64_t* brick_bits;   // dense, one bit per brick

@@ -148,7 +148,7 @@ num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
 template <class S>
 void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
                    int32_t lo[3], int32_t hi[3]) {
-    const S inv_h = S(1) / lm.h;
+    const S inv_h = lm.inv_h;
     for (int a = 0; a < 3; ++a) {
         const S slack = S(1.0 / 4096);
         lo[a] = int32_t(std::ceil((plo[a] - lm.origin[a] - lm.r) * inv_h - slack));
