@@ -10,45 +10,52 @@
 
 namespace lmm::detail {
 
-template <class S>
+template <class Real>
 struct SurfaceNormals {
-    Vec3<S> ng, ns;  // outward geometric normal; shading normal (interpolated where smooth)
+    Vec3<Real> ng, ns;  // outward geometric normal; shading normal (interpolated where smooth)
 };
 
-template <class S>
-inline SurfaceNormals<S> surface_normals(const GridData<S>& g, const Prim<S>& p,
-                                         const Vec3<S>& x) {
+/// Normals of primitive p at points x (a packet of points on it).
+template <class Real, class S>
+inline SurfaceNormals<Real> surface_normals(const GridData<S>& g, const Prim<S>& p,
+                                            const Vec3<Real>& x) {
+    const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
     switch (p.kind) {
         case prim_sphere: {
-            const Vec3<S> n = (x - p.a) * (S(1) / p.b.x);
+            const Vec3<Real> n = (x - Vec3<Real>(p.a)) * Real(S(1) / p.b.x);
             return {n, n};
         }
         case prim_triangle: {
-            const Vec3<S> ng = normalize(cross(p.b, p.c));
+            const Vec3<Real> ng(normalize(cross(p.b, p.c)));
             if (p.first == no_normals) return {ng, ng};
             // Barycentric coordinates of x in the triangle's plane.
-            const Vec3<S> w = x - p.a;
+            const Vec3<Real> w = x - Vec3<Real>(p.a), e1(p.b), e2(p.c);
             const S d00 = dot(p.b, p.b), d01 = dot(p.b, p.c), d11 = dot(p.c, p.c);
-            const S d20 = dot(w, p.b), d21 = dot(w, p.c);
-            const S den = d00 * d11 - d01 * d01;
-            const S b1 = (d11 * d20 - d01 * d21) / den, b2 = (d00 * d21 - d01 * d20) / den;
+            const Real d20 = dot(w, e1), d21 = dot(w, e2);
+            const Real inv_den = Real(S(1) / (d00 * d11 - d01 * d01));
+            const Real b1 = (Real(d11) * d20 - Real(d01) * d21) * inv_den;
+            const Real b2 = (Real(d00) * d21 - Real(d01) * d20) * inv_den;
             const Vec3<S>* nv = g.normals + 3 * p.first;
-            const Vec3<S> ns = normalize(nv[0] * (S(1) - b1 - b2) + nv[1] * b1 + nv[2] * b2);
+            const Vec3<Real> ns = normalize(Vec3<Real>(nv[0]) * (one - b1 - b2) +
+                                            Vec3<Real>(nv[1]) * b1 + Vec3<Real>(nv[2]) * b2);
             return {ng, ns};
         }
-        case prim_polygon: return {p.a, p.a};
+        case prim_polygon: return {Vec3<Real>(p.a), Vec3<Real>(p.a)};
         default: {
-            // The face nearest to x.
-            const S dist[6] = {x.x - p.a.x, p.b.x - x.x, x.y - p.a.y,
-                               p.b.y - x.y, x.z - p.a.z, p.b.z - x.z};
-            int best = 0;
-            for (int k = 1; k < 6; ++k)
-                if (std::fabs(dist[k]) < std::fabs(dist[best])) best = k;
-            Vec3<S> n(S(0), S(0), S(0));
-            const S sgn = (best & 1) ? S(1) : S(-1);
-            if (best < 2) n.x = sgn;
-            else if (best < 4) n.y = sgn;
-            else n.z = sgn;
+            // The face nearest to x (the first of equals, in the order -x +x -y +y -z +z).
+            const Real dist[6] = {num::abs(x.x - Real(p.a.x)), num::abs(Real(p.b.x) - x.x),
+                                  num::abs(x.y - Real(p.a.y)), num::abs(Real(p.b.y) - x.y),
+                                  num::abs(x.z - Real(p.a.z)), num::abs(Real(p.b.z) - x.z)};
+            Real best = dist[0];
+            Vec3<Real> n(-one, zero, zero);
+            for (int k = 1; k < 6; ++k) {
+                const num::Mask<Real> closer = dist[k] < best;
+                const Real sgn = (k & 1) ? one : -one;
+                const Vec3<Real> face(k < 2 ? sgn : zero, (k >= 2 && k < 4) ? sgn : zero,
+                                      k >= 4 ? sgn : zero);
+                n = select(closer, face, n);
+                best = num::select(closer, dist[k], best);
+            }
             return {n, n};
         }
     }
@@ -106,7 +113,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
     Vec3<Real> radiance(zero, zero, zero);
 
     alignas(64) S ngx[L], ngy[L], ngz[L], nsx[L], nsy[L], nsz[L];
-    alignas(64) S kd[L], ks[L], shine[L], tr[L], ior[L], cr[L], cg[L], cb[L], lit_any[L];
+    alignas(64) S lit_any[L];
     alignas(64) S px[L], py[L], pz[L], prim_id[L];
     alignas(64) S vbar[max_lights][L];
     alignas(64) S use_mesh[L], outside[L];
@@ -129,28 +136,55 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
         const Vec3<Real> P = ray.o + ray.d * hit.t;
         num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
         num::store(hit.prim, prim_id);
-        for (int k = 0; k < L; ++k) {
-            const bool on = (hits >> k) & 1;
-            const Prim<S>& p = g.prims[on ? uint32_t(prim_id[k]) : 0];
-            const SurfaceNormals<S> nn = surface_normals(g, p, Vec3<S>(px[k], py[k], pz[k]));
-            ngx[k] = nn.ng.x, ngy[k] = nn.ng.y, ngz[k] = nn.ng.z;
-            nsx[k] = nn.ns.x, nsy[k] = nn.ns.y, nsz[k] = nn.ns.z;
+        // Normals and materials per primitive hit: the lanes on one primitive (usually most
+        // of a packet) take them in one packet operation; past two primitives the rest go lane
+        // by lane, which costs less when a packet is spread over many small primitives.
+        Vec3<Real> ng(zero, zero, zero), ns(zero, zero, zero);
+        Real Kd = zero, Ks = zero, Shine = zero, T = zero, Ior = one;
+        Vec3<Real> colour(zero, zero, zero);
+        uint32_t todo = hits;
+        for (int group = 0; todo && group < 2; ++group) {
+            const S id = prim_id[__builtin_ctz(todo)];
+            const M on = hitm & (hit.prim == Real(id));
+            todo &= ~num::bits(on);
+            const Prim<S>& p = g.prims[uint32_t(id)];
+            const SurfaceNormals<Real> nn = surface_normals(g, p, P);
+            ng = select(on, nn.ng, ng);
+            ns = select(on, nn.ns, ns);
             const Material& mt = sc.materials[p.material];
-            kd[k] = S(mt.kd), ks[k] = S(mt.ks), shine[k] = S(mt.shine), tr[k] = S(mt.t);
-            ior[k] = S(mt.ior), cr[k] = S(mt.colour.x), cg[k] = S(mt.colour.y);
-            cb[k] = S(mt.colour.z);
+            Kd = num::select(on, Real(S(mt.kd)), Kd), Ks = num::select(on, Real(S(mt.ks)), Ks);
+            Shine = num::select(on, Real(S(mt.shine)), Shine);
+            T = num::select(on, Real(S(mt.t)), T), Ior = num::select(on, Real(S(mt.ior)), Ior);
+            colour = select(on, Vec3<Real>(Vec3<S>(S(mt.colour.x), S(mt.colour.y),
+                                                   S(mt.colour.z))),
+                            colour);
         }
-        Vec3<Real> ng(num::load<Real>(ngx), num::load<Real>(ngy), num::load<Real>(ngz));
-        Vec3<Real> ns(num::load<Real>(nsx), num::load<Real>(nsy), num::load<Real>(nsz));
+        if (todo) {
+            alignas(64) S a[14][L];
+            for (uint32_t b = todo; b; b &= b - 1) {
+                const int k = __builtin_ctz(b);
+                const Prim<S>& p = g.prims[uint32_t(prim_id[k])];
+                const SurfaceNormals<S> nn = surface_normals(g, p, Vec3<S>(px[k], py[k], pz[k]));
+                const Material& mt = sc.materials[p.material];
+                const S v[14] = {nn.ng.x, nn.ng.y, nn.ng.z, nn.ns.x, nn.ns.y, nn.ns.z,
+                                 S(mt.kd), S(mt.ks), S(mt.shine), S(mt.t), S(mt.ior),
+                                 S(mt.colour.x), S(mt.colour.y), S(mt.colour.z)};
+                for (int f = 0; f < 14; ++f) a[f][k] = v[f];
+            }
+            const M rest = num::mask_from_bits<Real>(todo);
+            auto field = [&](int f, const Real& old) { return num::select(rest, num::load<Real>(a[f]), old); };
+            ng = Vec3<Real>(field(0, ng.x), field(1, ng.y), field(2, ng.z));
+            ns = Vec3<Real>(field(3, ns.x), field(4, ns.y), field(5, ns.z));
+            Kd = field(6, Kd), Ks = field(7, Ks), Shine = field(8, Shine), T = field(9, T);
+            Ior = field(10, Ior);
+            colour = Vec3<Real>(field(11, colour.x), field(12, colour.y), field(13, colour.z));
+        }
         // Turn both normals towards the incoming ray; the ray enters a transmitter where it
         // meets the outward normal.
         const M entering = dot(ng, ray.d) < zero;
         ng = select(entering, ng, -ng);
         ns = select(entering, ns, -ns);
         const Vec3<Real> v = -ray.d;
-        const Real Kd = num::load<Real>(kd), Ks = num::load<Real>(ks);
-        const Real Shine = num::load<Real>(shine), T = num::load<Real>(tr);
-        const Vec3<Real> colour(num::load<Real>(cr), num::load<Real>(cg), num::load<Real>(cb));
         const Vec3<Real> diffuse = colour * Kd;
         Vec3<Real> u = diffuse * Real(S(cx.params.ambient));
 
@@ -258,7 +292,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
         const M reflector = hitm & ((Ks > zero) | transmitter);
         if (num::none(reflector)) continue;
         const Real cosi = dot(ns, v);
-        const Real eta = num::select(entering, one / num::load<Real>(ior), num::load<Real>(ior));
+        const Real eta = num::select(entering, one / Ior, Ior);
         const Real k = one - eta * eta * (one - cosi * cosi);
         const M tir = transmitter & (k < zero);
         const M refracts = transmitter & !tir;

@@ -44,6 +44,16 @@ inline xsimd::batch_bool<float, A> mask_xor(const xsimd::batch_bool<float, A>& a
     return a != b;
 }
 
+/// The mask of lanes whose bit is set.
+template <class Real>
+inline std::enable_if_t<(Traits<Real>::lanes > 1), typename Traits<Real>::Mask> mask_from_bits(
+    uint32_t bits) {
+    constexpr int n = Traits<Real>::lanes;
+    alignas(64) bool b[n];
+    for (int i = 0; i < n; ++i) b[i] = ((bits >> i) & 1u) != 0;
+    return Traits<Real>::Mask::load_aligned(b);
+}
+
 /// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512). Where the
 /// mask register is a bit mask (AVX-512) or has a movemask instruction (SSE, AVX) it is read
 /// directly; elsewhere through memory.

@@ -1,6 +1,7 @@
 // Scalar members of the number vocabulary: a packet of one lane. Masks are plain bools.
 #pragma once
 #include <cmath>
+#include <type_traits>
 
 #include "num/traits.h"
 
@@ -30,6 +31,12 @@ inline bool all(bool m) { return m; }
 inline bool none(bool m) { return !m; }
 inline uint32_t bits(bool m) { return m ? 1u : 0u; }
 inline bool mask_xor(bool a, bool b) { return a != b; }
+
+/// The mask of lanes whose bit is set (scalar: bit 0).
+template <class Real>
+inline std::enable_if_t<Traits<Real>::lanes == 1, bool> mask_from_bits(uint32_t bits) {
+    return (bits & 1u) != 0;
+}
 
 inline double sqrt(double x) { return std::sqrt(x); }
 inline float sqrt(float x) { return std::sqrt(x); }
