@@ -14,8 +14,12 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
         .count();
 }
 
+/// The library's message names the object and parameter at fault; `what` is added only when
+/// it does not already lead the message.
 std::string describe(const char* what, Status st, const Diagnostic& d) {
-    return std::string(what) + ": " + status_name(st) + ": " + d.message;
+    const std::string msg = d.message;
+    const std::string head = msg.rfind(what, 0) == 0 ? "" : std::string(what) + ": ";
+    return head + msg + " (" + status_name(st) + ")";
 }
 
 }  // namespace
