@@ -51,6 +51,8 @@ struct LightMesh {
                                                Diagnostic* diag = nullptr);
 
 /// Lays out the stored node set in `mem`; visibility is zero until light_mesh_compute.
+/// During the call all `bytes` of `mem` may serve as scratch (the node set is found in one
+/// walk); afterwards the mesh occupies the first LightMesh::bytes.
 [[nodiscard]] Status light_mesh_init(const SceneDesc& scene, const Grid& grid,
                                      const LightMeshParams& params, void* mem, size_t bytes,
                                      LightMesh* out, Diagnostic* diag = nullptr);
