@@ -7,6 +7,10 @@
 #pragma once
 #include "geom/prim.h"
 
+/// Forced inlining for the per-primitive tests: called out of line from the traversal loop,
+/// the packet of roots goes through memory and each call pays a vzeroupper.
+#define LMM_FORCE_INLINE inline __attribute__((always_inline))
+
 namespace lmm::detail {
 
 template <class Real>
@@ -16,7 +20,7 @@ struct Roots {
 };
 
 template <class Real, class S>
-inline Roots<Real> intersect_sphere(const Prim<S>& p, const Vec3<Real>& o, const Vec3<Real>& d) {
+LMM_FORCE_INLINE Roots<Real> intersect_sphere(const Prim<S>& p, const Vec3<Real>& o, const Vec3<Real>& d) {
     const Vec3<Real> oc = o - Vec3<Real>(p.a);
     const Real b = dot(oc, d);
     const Vec3<Real> v = oc - d * b;
@@ -27,7 +31,7 @@ inline Roots<Real> intersect_sphere(const Prim<S>& p, const Vec3<Real>& o, const
 }
 
 template <class Real, class S>
-inline Roots<Real> intersect_triangle(const Prim<S>& p, const Vec3<Real>& o,
+LMM_FORCE_INLINE Roots<Real> intersect_triangle(const Prim<S>& p, const Vec3<Real>& o,
                                       const Vec3<Real>& d) {
     const Vec3<Real> e1(p.b), e2(p.c);
     const Vec3<Real> pv = cross(d, e2);
@@ -46,7 +50,7 @@ inline Roots<Real> intersect_triangle(const Prim<S>& p, const Vec3<Real>& o,
 
 /// Crossing-number test of 2D point (u, v) against the polygon's projected vertices.
 template <class Real, class S>
-inline num::Mask<Real> inside_polygon_2d(const Prim<S>& p, const S* poly2d, const Real& u,
+LMM_FORCE_INLINE num::Mask<Real> inside_polygon_2d(const Prim<S>& p, const S* poly2d, const Real& u,
                                          const Real& v) {
     const S* q = poly2d + 2 * p.first;
     num::Mask<Real> inside(false);
@@ -72,7 +76,7 @@ inline Real axis_of(const Vec3<Real>& x, S axis) {
 }
 
 template <class Real, class S>
-inline Roots<Real> intersect_polygon(const Prim<S>& p, const S* poly2d, const Vec3<Real>& o,
+LMM_FORCE_INLINE Roots<Real> intersect_polygon(const Prim<S>& p, const S* poly2d, const Vec3<Real>& o,
                                      const Vec3<Real>& d) {
     const Vec3<Real> n(p.a);
     const Real dn = dot(n, d);
@@ -86,7 +90,7 @@ inline Roots<Real> intersect_polygon(const Prim<S>& p, const S* poly2d, const Ve
 }
 
 template <class Real, class S>
-inline Roots<Real> intersect_box(const Prim<S>& p, const Vec3<Real>& o, const Vec3<Real>& d) {
+LMM_FORCE_INLINE Roots<Real> intersect_box(const Prim<S>& p, const Vec3<Real>& o, const Vec3<Real>& d) {
     const Real one = num::constant<Real>(1.0);
     const Vec3<Real> inv(one / d.x, one / d.y, one / d.z);
     const Vec3<Real> ta = mul(Vec3<Real>(p.a) - o, inv), tb = mul(Vec3<Real>(p.b) - o, inv);
@@ -99,7 +103,7 @@ inline Roots<Real> intersect_box(const Prim<S>& p, const Vec3<Real>& o, const Ve
 
 /// All roots of one primitive, by a switch on its tag (no virtual call per ray).
 template <class Real, class S>
-inline Roots<Real> intersect(const Prim<S>& p, const S* poly2d, const Vec3<Real>& o,
+LMM_FORCE_INLINE Roots<Real> intersect(const Prim<S>& p, const S* poly2d, const Vec3<Real>& o,
                              const Vec3<Real>& d) {
     switch (p.kind) {
         case prim_sphere: return intersect_sphere(p, o, d);
