@@ -38,6 +38,10 @@ void finish_lanes(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d
 /// packet it goes lane by lane).
 constexpr int divergence_steps = 8;
 
+/// Cells with at least this many entries have their primitives culled against the box of
+/// the packet's segments in the cell before the intersection tests (packets only).
+constexpr uint32_t cull_min_entries = 4;
+
 template <class Real, class S, class Visitor>
 inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
                      const Real& t_max, num::Mask<Real> active, Visitor& vis,
@@ -96,11 +100,40 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
         const Real t_exit = num::min(num::min(t_next.x, t_next.y), num::min(t_next.z, t_out));
 
         const uint32_t c = g.cell_index(int32_t(cx), int32_t(cy), int32_t(cz));
-        for (uint32_t k = g.cell_start[c], end = g.cell_start[c + 1]; k < end; ++k) {
-            const uint32_t id = g.items[k];
-            const Prim<S>& prim = g.prims[id];
-            vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+        const uint32_t k0 = g.cell_start[c], k1 = g.cell_start[c + 1];
+        bool culled = false;
+        if constexpr (num::lanes<Real> > 1) {
+            // Packet cull: the box of the served lanes' segments [t_enter, t_exit] in this
+            // cell (grown by the grid's margin); a primitive whose box misses it cannot be met
+            // by any of them. Worth its reductions only on cells with several entries.
+            if (k1 - k0 >= cull_min_entries) {
+                const Real big = num::infinity<Real>();
+                const Vec3<Real> a = o + d * t_enter, b = o + d * t_exit;
+                const Vec3<Real> lo = vmin(a, b), hi = vmax(a, b);
+                const S m = S(1e-6) * g.extent;
+                const Vec3<S> slo(num::reduce_min(num::select(same, lo.x, big)) - m,
+                                  num::reduce_min(num::select(same, lo.y, big)) - m,
+                                  num::reduce_min(num::select(same, lo.z, big)) - m);
+                const Vec3<S> shi(num::reduce_max(num::select(same, hi.x, -big)) + m,
+                                  num::reduce_max(num::select(same, hi.y, -big)) + m,
+                                  num::reduce_max(num::select(same, hi.z, -big)) + m);
+                culled = true;
+                for (uint32_t k = k0; k < k1; ++k) {
+                    const uint32_t id = g.items[k];
+                    const Prim<S>& prim = g.prims[id];
+                    if (prim.lo.x > shi.x || prim.hi.x < slo.x || prim.lo.y > shi.y ||
+                        prim.hi.y < slo.y || prim.lo.z > shi.z || prim.hi.z < slo.z)
+                        continue;
+                    vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+                }
+            }
         }
+        if (!culled)
+            for (uint32_t k = k0; k < k1; ++k) {
+                const uint32_t id = g.items[k];
+                const Prim<S>& prim = g.prims[id];
+                vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+            }
 
         ++steps;
         lanes_served += uint32_t(__builtin_popcount(num::bits(same)));

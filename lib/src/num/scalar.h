@@ -51,6 +51,12 @@ inline float min(float a, float b) { return a < b ? a : b; }
 inline double max(double a, double b) { return a > b ? a : b; }
 inline float max(float a, float b) { return a > b ? a : b; }
 
+/// Smallest and largest lane of a packet (scalar: the value itself).
+inline double reduce_min(double x) { return x; }
+inline float reduce_min(float x) { return x; }
+inline double reduce_max(double x) { return x; }
+inline float reduce_max(float x) { return x; }
+
 /// Lane i of a packet, and the packet from lanes (scalar: the value itself).
 template <class S>
 inline S lane(S x, int) {
