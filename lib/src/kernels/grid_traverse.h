@@ -40,7 +40,7 @@ constexpr int divergence_steps = 8;
 
 /// Cells with at least this many entries have their primitives culled against the box of
 /// the packet's segments in the cell before the intersection tests (packets only).
-constexpr uint32_t cull_min_entries = 4;
+constexpr uint32_t cull_min_entries = 2;
 
 template <class Real, class S, class Visitor>
 inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>& d,
