@@ -195,10 +195,17 @@ uint64_t count_items(const Layout& L, const SceneDesc& s) {
 // gears 1/2 (best 1/8), fig1 and fig5 1/8; for f64 balls 32, fig1 1, fig5, gears, tetra 2.
 // In the SIMD path a cell step costs about six list entries, in the scalar path about one.
 // The old fixed k = 4 was up to 1.8x slower than the best k (balls, gears in SIMD).
+// Re-checked after the 4x4 eye-ray tiles and the packet cull (a packet skips the entries of a
+// cell whose boxes miss the box of its segments there, so a long list costs a packet less
+// than its length): f32 C_step 6 -> 8. Sweep of k (RRTA, 512 x 512, one thread, render_ms
+// medians; fig1 640 x 480): best f32 k is fig1, fig5 <= 1/2 (one cell), tetra 1/8, gears 1/8
+// (1/4 is ~13 % slower, the 1/2 that C_step = 6 chose ~1.5x), balls 4 - 8 (equal). C_step = 8
+// chooses fig1, fig5, tetra 1/8, gears 1/4 and balls 8; C_step 9 - 16 would take gears to 1/8
+// but balls to 4, whose longest list (178) the grid_resolution test rules out.
 struct CostModel {
     double step, list, line;
 };
-constexpr CostModel cost_f32 = {6.0, 1.0, 0.0};
+constexpr CostModel cost_f32 = {8.0, 1.0, 0.0};  // re-checked with the packet cull, see above
 constexpr CostModel cost_f64 = {1.0, 1.0, 0.25};
 constexpr uint32_t auto_max_cells = 1u << 22;  // 16 MiB of cell offsets at most
 constexpr int auto_samples = 128;
