@@ -439,9 +439,15 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                     const uint32_t cls = lm.brick_class[ub];
                     const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
                     if (pass_bits & lm.class_a[ub]) uniform = same_as_ref(first);
-                    if (uniform && (pass_bits & ~lm.class_a[ub]))
-                        uniform = ((cls >> 30) & 1u) &&
-                                  same_as_ref(first + size_t((cls >> 24) & 63u) * lm.lights);
+                    const uint64_t in_b = pass_bits & ~lm.class_a[ub];
+                    if (uniform && in_b && ((cls >> 30) & 1u))
+                        uniform = same_as_ref(first + size_t((cls >> 24) & 63u) * lm.lights);
+                    else if (uniform && in_b)  // class B mixed: its nodes here may agree
+                        for (uint64_t bits = in_b; bits && uniform; bits &= bits - 1) {
+                            const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
+                            uniform = same_as_ref(
+                                first + size_t(__builtin_popcountll(below)) * lm.lights);
+                        }
                 }
             }
     ++cnt.points;
@@ -515,6 +521,76 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     return m;
 }
 
+/// Node-exact form of common_reachable_bytes for a group of points on one plane (common
+/// normal n, all points within [plo, phi], front plane offset dmin = min over the points of
+/// P.n): the bytes every stored node within r of the points box and in front of the nearest
+/// point's tangent plane shares, or null when they differ. Those nodes are a superset of every
+/// point's candidates (steps 1-2): both tests carry a slack far above float rounding.
+template <class Real, class S>
+const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo,
+                                  const Vec3<S>& phi, const Vec3<S>* n, S dmin,
+                                  const int32_t lo[3], const int32_t hi[3],
+                                  const Prim<S>* inside_of) {
+    constexpr int L = num::lanes<Real>;
+    const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
+    S mag = lm.r;
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
+    const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
+    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack), h(lm.h);
+    const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
+    const Real zero = num::constant<Real>(0.0);
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    const uint8_t* ref = nullptr;
+    auto same = [&](const uint8_t* q) {
+        if (!ref) ref = q;
+        for (uint32_t li = 0; li < lm.lights; ++li)
+            if (q[li] != ref[li]) return false;
+        return true;
+    };
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t found = lm.find_brick(bi, bj, bk);
+                if (found < 0) continue;
+                const uint32_t ub = uint32_t(found);
+                const uint64_t m = lm.node_mask[ub] &
+                                   box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi, lo[1] - 4 * bj,
+                                            hi[1] - 4 * bj, lo[2] - 4 * bk, hi[2] - 4 * bk);
+                if (!m) continue;
+                const Vec3<Real> base_idx(Real(S(4 * bi)), Real(S(4 * bj)), Real(S(4 * bk)));
+                uint64_t pass_bits = 0;
+                for (int base = 0; base < 64; base += L) {
+                    const uint32_t want = uint32_t(m >> base) & lane_bits;
+                    if (!want) continue;
+                    const Vec3<Real> x(
+                        Real(lm.origin.x) + h * (base_idx.x + num::load<Real>(off.i + base)),
+                        Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
+                        Real(lm.origin.z) + h * (base_idx.z + num::load<Real>(off.k + base)));
+                    const Vec3<Real> gap = vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
+                    num::Mask<Real> ok = dot(gap, gap) <= reach2;
+                    if (n) ok = ok & (dot(x, nv) > front);
+                    if (inside_of) ok = ok & inside_solid(*inside_of, x);
+                    pass_bits |= uint64_t(want & num::bits(ok)) << base;
+                }
+                if (!pass_bits) continue;
+                const uint32_t cls = lm.brick_class[ub];
+                const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+                if ((pass_bits & lm.class_a[ub]) && !same(first)) return nullptr;
+                const uint64_t in_b = pass_bits & ~lm.class_a[ub];
+                if (in_b && ((cls >> 30) & 1u)) {
+                    if (!same(first + size_t((cls >> 24) & 63u) * lm.lights)) return nullptr;
+                } else {
+                    for (uint64_t bits = in_b; bits; bits &= bits - 1) {
+                        const uint64_t below = lm.node_mask[ub] & ((bits & (~bits + 1)) - 1);
+                        if (!same(first + size_t(__builtin_popcountll(below)) * lm.lights))
+                            return nullptr;
+                    }
+                }
+            }
+    return ref;
+}
+
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
 /// of it (so that `own_mode` is common): one near-primitive query and one class walk over
 /// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
@@ -546,6 +622,22 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     for (uint32_t b = group; b; b &= b - 1)
         lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
     const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi, inside_of);
+    if (!ref && inside_of) {
+        // From inside a solid, the nodes inside it within reach of the group.
+        ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, inside_of);
+    } else if (!ref) {
+        // The class boxes are loose: on a plane, test the group's nodes themselves.
+        const int k0 = __builtin_ctz(group);
+        const Vec3<S> n0(nx[k0], ny[k0], nz[k0]);
+        bool planar = true;
+        S dmin = dot(Vec3<S>(px[k0], py[k0], pz[k0]), n0);
+        for (uint32_t b = group; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            planar = planar && nx[k] == n0.x && ny[k] == n0.y && nz[k] == n0.z;
+            dmin = std::min(dmin, dot(Vec3<S>(px[k], py[k], pz[k]), n0));
+        }
+        if (planar) ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
+    }
     if (!ref) return 0;
     uint32_t settled = 0;
     for (uint32_t b = group; b; b &= b - 1) {
