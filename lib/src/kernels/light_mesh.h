@@ -20,6 +20,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
 #include "lmm/config.h"
@@ -530,7 +531,8 @@ template <class Real, class S>
 const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo,
                                   const Vec3<S>& phi, const Vec3<S>* n, S dmin,
                                   const int32_t lo[3], const int32_t hi[3],
-                                  const Prim<S>* inside_of) {
+                                  const Prim<S>* inside_of, const Prim<S>* outside_of = nullptr,
+                                  S out_r = S(0)) {
     constexpr int L = num::lanes<Real>;
     const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     S mag = lm.r;
@@ -541,6 +543,20 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
     const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
     const Real zero = num::constant<Real>(0.0);
     const BrickOffsets<S>& off = brick_offsets<S>;
+    // Points on the outside of a convex solid: a node in front of a tangent plane lies
+    // outside the solid, so outside the solid shrunk by the slack (a sphere: to the points'
+    // least distance out_r from its centre, less the slack).
+    Prim<S> shrunk{};
+    if (outside_of) {
+        shrunk = *outside_of;
+        if (shrunk.kind == prim_sphere) {
+            const S rad = std::max(out_r - slack, S(0));
+            shrunk.b.y = rad * rad;
+        } else {
+            shrunk.a = shrunk.a + Vec3<S>(slack, slack, slack);
+            shrunk.b = shrunk.b - Vec3<S>(slack, slack, slack);
+        }
+    }
     const uint8_t* ref = nullptr;
     auto same = [&](const uint8_t* q) {
         if (!ref) ref = q;
@@ -571,6 +587,7 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                     num::Mask<Real> ok = dot(gap, gap) <= reach2;
                     if (n) ok = ok & (dot(x, nv) > front);
                     if (inside_of) ok = ok & inside_solid(*inside_of, x);
+                    if (outside_of) ok = ok & !inside_solid(shrunk, x);
                     pass_bits |= uint64_t(want & num::bits(ok)) << base;
                 }
                 if (!pass_bits) continue;
@@ -636,7 +653,19 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             planar = planar && nx[k] == n0.x && ny[k] == n0.y && nz[k] == n0.z;
             dmin = std::min(dmin, dot(Vec3<S>(px[k], py[k], pz[k]), n0));
         }
-        if (planar) ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
+        const Prim<S>& op = g.prims[own];
+        if (planar) {
+            ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
+        } else if (own_mode == own_free && (op.kind == prim_sphere || op.kind == prim_box)) {
+            // Points on the outside of a convex solid (own_free: seen from outside).
+            S out_r = std::numeric_limits<S>::max();
+            for (uint32_t b = group; b; b &= b - 1) {
+                const int k = __builtin_ctz(b);
+                out_r = std::min(out_r, length(Vec3<S>(px[k], py[k], pz[k]) - op.a));
+            }
+            ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, nullptr,
+                                              &op, out_r);
+        }
     }
     if (!ref) return 0;
     uint32_t settled = 0;
