@@ -341,6 +341,9 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
 struct NearList {
     int count = -1;
     uint32_t ids[max_near];
+    // With shortcuts: the bytes every node that some point of the group could use (steps
+    // 1-2) shares, when the group probe found them; null when unknown or mixed.
+    const uint8_t* common = nullptr;
 };
 
 struct LmmCounters {
@@ -386,8 +389,42 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     uint32_t passed_brick[max_candidate_bricks];
     uint64_t passed_bits[max_candidate_bricks];
     int np = 0, nc = 0, count = 0;
-    bool uniform = shortcuts;
+    // Bytes known common to every candidate (the group probe): the first visible candidate
+    // settles D(P), so segments are tested as soon as a packet of candidates is listed.
+    const uint8_t* known = shortcuts && given ? given->common : nullptr;
+    bool uniform = shortcuts && !known;
     const uint8_t* ref = nullptr;
+    const Vec3<S> o = P + ng * g.spawn_offset;
+    const Vec3<Real> ov(o);
+    const Real ids = lane_ids<Real>();
+    // Step 3 for the listed candidates base.. (a packet; the list is padded): visible lanes.
+    auto visible = [&](int base) {
+        const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
+                           num::load<Real>(zs + base));
+        const num::Mask<Real> valid = ids < Real(S(nc - base));
+        const Vec3<Real> d = x - ov;
+        const Real len = length(d);
+        const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
+        num::Mask<Real> blocked(false);
+        if (nn < 0) {
+            blocked = occluded(g, ov, dir, len, valid);
+        } else {
+            const Real zero = num::constant<Real>(0.0);
+            for (int i = 0; i < nn; ++i) {
+                const Roots<Real> rt = intersect(g.prims[near[i]], g.poly2d, ov, dir);
+                blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
+                          (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
+            }
+        }
+        cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
+        return num::bits(valid & !blocked);
+    };
+    auto settle_known = [&]() {
+        ++cnt.points;
+        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(known[li]) / S(255);
+        return 1;
+    };
+    int tested = 0;
     auto same_as_ref = [&](const uint8_t* q) {
         if (!ref) ref = q;
         for (uint32_t li = 0; li < lm.lights; ++li)
@@ -436,6 +473,12 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                 if (!pass_bits) continue;
                 count += __builtin_popcountll(pass_bits);
                 passed_brick[np] = ub, passed_bits[np++] = pass_bits;
+                if (known) {
+                    if (nn == 0) return settle_known();
+                    for (; nc - tested >= L; tested += L)
+                        if (visible(tested)) return settle_known();
+                    continue;
+                }
                 if (uniform) {
                     const uint32_t cls = lm.brick_class[ub];
                     const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
@@ -478,29 +521,9 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     }
     if (nn != 0)  // pad the last node packet for the segment tests
         for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
-    const Vec3<S> o = P + ng * g.spawn_offset;
-    const Vec3<Real> ov(o);
-    const Real ids = lane_ids<Real>();
-    for (int base = 0; base < nc && nn != 0; base += L) {
-        const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
-                           num::load<Real>(zs + base));
-        const num::Mask<Real> valid = ids < Real(S(nc - base));
-        const Vec3<Real> d = x - ov;
-        const Real len = length(d);
-        const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-        num::Mask<Real> blocked(false);
-        if (nn < 0) {
-            blocked = occluded(g, ov, dir, len, valid);
-        } else {
-            const Real zero = num::constant<Real>(0.0);
-            for (int i = 0; i < nn; ++i) {
-                const Roots<Real> rt = intersect(g.prims[near[i]], g.poly2d, ov, dir);
-                blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
-                          (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
-            }
-        }
-        uint32_t seen = num::bits(valid & !blocked);
-        cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
+    if (known) uniform = true, ref = known;
+    for (int base = tested; base < nc && nn != 0; base += L) {
+        uint32_t seen = visible(base);
         if (uniform) {
             if (!seen) continue;
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(ref[li]) / S(255);
@@ -630,7 +653,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, own_mode == own_tested,
                                  near.ids);
-    if (near.count != 0) return 0;
+    near.common = nullptr;
+    if (near.count < 0) return 0;
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);
@@ -668,6 +692,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         }
     }
     if (!ref) return 0;
+    near.common = ref;  // lanes left to lmm_visibility know their bytes
+    if (near.count > 0) return 0;  // they test segments
     uint32_t settled = 0;
     for (uint32_t b = group; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
