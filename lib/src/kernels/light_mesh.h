@@ -203,14 +203,19 @@ bool front_node_near(const LightMeshData<S>& lm, const Vec3<S>& P, const Vec3<S>
     const int32_t ci = int32_t(std::floor(c.x / lm.h + S(0.5)));
     const int32_t cj = int32_t(std::floor(c.y / lm.h + S(0.5)));
     const int32_t ck = int32_t(std::floor(c.z / lm.h + S(0.5)));
+    auto passes = [&](int32_t i, int32_t j, int32_t k) {
+        if (i < lo[0] || i > hi[0] || j < lo[1] || j > hi[1] || k < lo[2] || k > hi[2])
+            return false;
+        const Vec3<S> x = lm.node(i, j, k), dx = x - P;
+        if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) return false;
+        if (inside_of && !inside_solid(*inside_of, x)) return false;
+        return lm.find(i, j, k) >= 0;
+    };
+    if (passes(ci, cj, ck)) return true;  // the likeliest: nearest to the probe point
     for (int32_t k = std::max(ck - 1, lo[2]); k <= std::min(ck + 1, hi[2]); ++k)
         for (int32_t j = std::max(cj - 1, lo[1]); j <= std::min(cj + 1, hi[1]); ++j)
-            for (int32_t i = std::max(ci - 1, lo[0]); i <= std::min(ci + 1, hi[0]); ++i) {
-                const Vec3<S> x = lm.node(i, j, k), dx = x - P;
-                if (dot(dx, dx) > lm.r2 || dot(dx, n) <= lm.eps) continue;
-                if (inside_of && !inside_solid(*inside_of, x)) continue;
-                if (lm.find(i, j, k) >= 0) return true;
-            }
+            for (int32_t i = std::max(ci - 1, lo[0]); i <= std::min(ci + 1, hi[0]); ++i)
+                if (passes(i, j, k)) return true;
     return false;
 }
 
