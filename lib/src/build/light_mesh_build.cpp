@@ -81,6 +81,17 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     // Pruning keeps a relative margin so that nodes at exactly r (lattice planes through
     // faces) are decided by the exact distance, as without pruning.
     const S reach_r = L.r * S(1.001);
+    // A node farther than r from a planar primitive's plane is farther than r from it: its
+    // distance cannot bring the node's minimum into (eps, r]. The margin covers the rounding
+    // of both distances (relative to the coordinates' size).
+    S mag = S(0);
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(g.bmin[a]), std::fabs(g.bmax[a])) + L.r);
+    const S plane_r = reach_r + S(1e-5) * mag;
+    // Primitives already taken (a primitive listed in several cells counts once).
+    constexpr int max_seen = 64;
+    uint32_t seen[max_seen];
+    int n_seen = 0;
     S dmin[64];
     for (S& d : dmin) d = std::numeric_limits<S>::max();
     bool any = false;
@@ -89,7 +100,12 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
             for (int32_t x = c0[0]; x <= c1[0]; ++x) {
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t it = g.cell_start[c]; it < g.cell_start[c + 1]; ++it) {
-                    const Prim<S>& p = g.prims[g.items[it]];
+                    const uint32_t id = g.items[it];
+                    bool again = false;
+                    for (int k = 0; k < n_seen && !again; ++k) again = seen[k] == id;
+                    if (again) continue;
+                    if (n_seen < max_seen) seen[n_seen++] = id;
+                    const Prim<S>& p = g.prims[id];
                     S gap2 = S(0);
                     for (int a = 0; a < 3; ++a) {
                         const S e = std::max(std::max(p.lo[a] - bhi[a], blo[a] - p.hi[a]), S(0));
@@ -110,9 +126,12 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         if (near2 > outer * outer || (inner > S(0) && far2 < inner * inner))
                             continue;
                     }
-                    if (p.kind == prim_polygon || p.kind == prim_triangle) {
-                        const Vec3<S> nrm = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
-                        const S off = p.kind == prim_polygon ? p.b.x : dot(nrm, p.a);
+                    const bool planar = p.kind == prim_polygon || p.kind == prim_triangle;
+                    Vec3<S> nrm(S(0), S(0), S(0));
+                    S off = S(0);
+                    if (planar) {
+                        nrm = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
+                        off = p.kind == prim_polygon ? p.b.x : dot(nrm, p.a);
                         const Vec3<S> mid = (blo + bhi) * S(0.5), half = (bhi - blo) * S(0.5);
                         const S reach = half.x * std::fabs(nrm.x) + half.y * std::fabs(nrm.y) +
                                         half.z * std::fabs(nrm.z);
@@ -126,6 +145,8 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                 const Vec3<S> node(L.origin.x + L.h * S(i),
                                                    L.origin.y + L.h * S(j),
                                                    L.origin.z + L.h * S(k));
+                                if (planar && std::fabs(dot(nrm, node) - off) > plane_r)
+                                    continue;
                                 dmin[nb] = std::min(dmin[nb], distance_to_prim(g, s, p, node));
                             }
                 }
