@@ -699,13 +699,44 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
     if (near.count > 0) return 0;  // they test segments
+    // front_node_near's first try for every lane at once: the node nearest P + n r / 2, tested
+    // as in lmm_visibility (steps 1-2, inside the lane's candidate box and `inside_of`); the
+    // lanes where it fails (or is not stored) try the rest one by one.
+    const Real zero = num::constant<Real>(0.0);
+    const Vec3<Real> org(lm.origin);
+    const Real h(lm.h), half(S(0.5));
+    const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
+    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
+                        num::floor(c.z / h + half));
+    const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
+    const Vec3<Real> dx = x - P;
+    num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
+    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
+    for (int a = 0; a < 3; ++a) {
+        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
+        const Real oa(lm.origin[a]);
+        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
+        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
+                                   Real(S(lm.dims[a] - 1)));
+        ok = ok & (ia >= lo_a) & (ia <= hi_a);
+    }
+    if (inside_of) ok = ok & inside_solid(*inside_of, x);
+    alignas(64) S cx[L], cy[L], cz[L];
+    num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
+    const uint32_t first_ok = num::bits(ok);
     uint32_t settled = 0;
     for (uint32_t b = group; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
-        const Vec3<S> p(px[k], py[k], pz[k]);
-        int32_t klo[3], khi[3];
-        candidate_box(lm, p, p, klo, khi);
-        if (!front_node_near(lm, p, Vec3<S>(nx[k], ny[k], nz[k]), klo, khi, inside_of)) continue;
+        const bool near_ok = ((first_ok >> k) & 1) &&
+                             lm.find(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])) >= 0;
+        if (!near_ok) {
+            const Vec3<S> p(px[k], py[k], pz[k]);
+            int32_t klo[3], khi[3];
+            candidate_box(lm, p, p, klo, khi);
+            if (!front_node_near(lm, p, Vec3<S>(nx[k], ny[k], nz[k]), klo, khi, inside_of))
+                continue;
+        }
         for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
         settled |= 1u << k;
         ++cnt.points;
