@@ -430,6 +430,27 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         return 1;
     };
     int tested = 0;
+    if (known && nn != 0) {
+        // Known bytes: the node nearest P + n r / 2 (front_node_near's first try) is the
+        // likeliest in D(P); when it passes steps 1-2 and its segment is clear, it settles P.
+        const Vec3<S> c = P + n * (S(0.5) * lm.r) - lm.origin;
+        const int32_t at[3] = {int32_t(std::floor(c.x / lm.h + S(0.5))),
+                               int32_t(std::floor(c.y / lm.h + S(0.5))),
+                               int32_t(std::floor(c.z / lm.h + S(0.5)))};
+        bool in_box = true;
+        for (int a = 0; a < 3; ++a) in_box = in_box && at[a] >= lo[a] && at[a] <= hi[a];
+        if (in_box) {
+            const Vec3<S> x = lm.node(at[0], at[1], at[2]), dx = x - P;
+            if (dot(dx, dx) <= lm.r2 && dot(dx, n) > lm.eps &&
+                (!inside_only || inside_solid(g.prims[own], x)) &&
+                lm.find(at[0], at[1], at[2]) >= 0) {
+                for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
+                nc = 1;
+                if (visible(0)) return settle_known();
+                nc = 0;
+            }
+        }
+    }
     auto same_as_ref = [&](const uint8_t* q) {
         if (!ref) ref = q;
         for (uint32_t li = 0; li < lm.lights; ++li)
