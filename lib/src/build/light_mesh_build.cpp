@@ -88,6 +88,10 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     for (int a = 0; a < 3; ++a)
         mag = std::max(mag, std::max(std::fabs(g.bmin[a]), std::fabs(g.bmax[a])) + L.r);
     const S plane_r = reach_r + S(1e-5) * mag;
+    // Only the class of a node's minimum counts: at most eps (absorbing), in (eps, r], above r.
+    // A node in (eps, r] keeps its class under any distance above eps, so a planar primitive
+    // whose plane is farther than eps (with the margin) cannot change it.
+    const S plane_eps = L.eps + S(1e-5) * mag;
     // Primitives already taken (a primitive listed in several cells counts once).
     constexpr int max_seen = 64;
     uint32_t seen[max_seen];
@@ -145,8 +149,12 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                 const Vec3<S> node(L.origin.x + L.h * S(i),
                                                    L.origin.y + L.h * S(j),
                                                    L.origin.z + L.h * S(k));
-                                if (planar && std::fabs(dot(nrm, node) - off) > plane_r)
-                                    continue;
+                                const S dm = dmin[nb];
+                                if (dm <= L.eps) continue;
+                                if (planar) {
+                                    const S pd = std::fabs(dot(nrm, node) - off);
+                                    if (pd > plane_r || (dm <= L.r && pd > plane_eps)) continue;
+                                }
                                 dmin[nb] = std::min(dmin[nb], distance_to_prim(g, s, p, node));
                             }
                 }
