@@ -9,7 +9,13 @@
 // - Uniform probe: each brick records two classes of nodes (those with its first node's bytes
 //   and the rest) with their bounding boxes. When every class that some node of D(P) could
 //   come from holds one common value, one node in front of P settles D(P) without listing the
-//   candidates; the lanes of a packet on one primitive share one such probe.
+//   candidates; the lanes of a packet on one primitive share one such probe. When the class
+//   boxes are too loose, the probe tests the nodes themselves (common_front_bytes): those
+//   within r of the group's points box and in front of its plane (points on one plane), inside
+//   the solid (points inside a sphere or box) or outside it (points on its outside), a
+//   superset of every lane's candidates, with mixed class B nodes compared byte by byte.
+// - Known bytes: a lane the probe could not settle because primitives are near still knows the
+//   common bytes; its first visible candidate settles it (its front node is tried first).
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
