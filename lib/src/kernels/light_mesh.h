@@ -165,6 +165,19 @@ void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>
     }
 }
 
+/// One set of bytes that every node seen so far shares: take() a node's bytes, false once
+/// they differ.
+struct CommonBytes {
+    uint32_t lights;
+    const uint8_t* ref = nullptr;
+    bool take(const uint8_t* q) {
+        if (!ref) ref = q;
+        for (uint32_t li = 0; li < lights; ++li)
+            if (q[li] != ref[li]) return false;
+        return true;
+    }
+};
+
 /// The bytes every node that some lane's point could use (steps 1-2) shares, or null when
 /// they differ. Bricks hold two classes of bytes (brick_summary); a class counts when its box
 /// is reachable from some lane.
@@ -173,7 +186,7 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
                                       const Vec3<Real>& n, const num::Mask<Real>& lanes,
                                       const int32_t lo[3], const int32_t hi[3],
                                       const Prim<S>* inside_of) {
-    const uint8_t* ref = nullptr;
+    CommonBytes common{lm.lights};
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
@@ -189,12 +202,10 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
                 if (a && b) return nullptr;
                 if (!a && !b) continue;
                 if (b && !((cls >> 30) & 1u)) return nullptr;
-                const uint8_t* q = a ? first : first + size_t((cls >> 24) & 63u) * lm.lights;
-                if (!ref) ref = q;
-                for (uint32_t li = 0; li < lm.lights; ++li)
-                    if (q[li] != ref[li]) return nullptr;
+                if (!common.take(a ? first : first + size_t((cls >> 24) & 63u) * lm.lights))
+                    return nullptr;
             }
-    return ref;
+    return common.ref;
 }
 
 /// Whether some stored node passes steps 1-2 for P (and lies inside `inside_of` when given,
@@ -276,6 +287,27 @@ inline uint64_t box_mask(int32_t i0, int32_t i1, int32_t j0, int32_t j1, int32_t
     return axis_masks.i[c(i0)][c(i1)] & axis_masks.j[c(j0)][c(j1)] &
            axis_masks.k[c(k0)][c(k1)];
 }
+
+/// Stored nodes of brick ub = (bi, bj, bk) inside the lattice index box [lo, hi].
+template <class S>
+inline uint64_t brick_candidates(const LightMeshData<S>& lm, uint32_t ub, int32_t bi,
+                                 int32_t bj, int32_t bk, const int32_t lo[3],
+                                 const int32_t hi[3]) {
+    return lm.node_mask[ub] & box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi, lo[1] - 4 * bj,
+                                       hi[1] - 4 * bj, lo[2] - 4 * bk, hi[2] - 4 * bk);
+}
+
+/// Positions of the brick's nodes base .. base + lanes - 1 (node bit order), as a packet.
+template <class Real, class S>
+inline Vec3<Real> brick_node_packet(const LightMeshData<S>& lm, int32_t bi, int32_t bj,
+                                    int32_t bk, int base) {
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    const Real h(lm.h);
+    return {Real(lm.origin.x) + h * (Real(S(4 * bi)) + num::load<Real>(off.i + base)),
+            Real(lm.origin.y) + h * (Real(S(4 * bj)) + num::load<Real>(off.j + base)),
+            Real(lm.origin.z) + h * (Real(S(4 * bk)) + num::load<Real>(off.k + base))};
+}
+
 
 /// How P's own primitive takes part in step 3 (the shortcuts only; the literal way tests it
 /// like any other): it cannot block a node in front of P when it is planar and flat shaded or
@@ -395,8 +427,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     alignas(64) S px[L], py[L], pz[L];
     const Vec3<Real> Pv(P), nv(n);
-    const Real r2(lm.r2), eps(lm.eps), h(lm.h);
-    const BrickOffsets<S>& off = brick_offsets<S>;
+    const Real r2(lm.r2), eps(lm.eps);
     uint32_t passed_brick[max_candidate_bricks];
     uint64_t passed_bits[max_candidate_bricks];
     int np = 0, nc = 0, count = 0;
@@ -404,7 +435,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     // settles D(P), so segments are tested as soon as a packet of candidates is listed.
     const uint8_t* known = shortcuts && given ? given->common : nullptr;
     bool uniform = shortcuts && !known;
-    const uint8_t* ref = nullptr;
+    CommonBytes common{lm.lights};
     const Vec3<S> o = P + ng * g.spawn_offset;
     const Vec3<Real> ov(o);
     const Real ids = lane_ids<Real>();
@@ -457,12 +488,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             }
         }
     }
-    auto same_as_ref = [&](const uint8_t* q) {
-        if (!ref) ref = q;
-        for (uint32_t li = 0; li < lm.lights; ++li)
-            if (q[li] != ref[li]) return false;
-        return true;
-    };
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
@@ -470,19 +495,13 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                 if (found < 0) continue;
                 const uint32_t ub = uint32_t(found);
                 const uint64_t stored = lm.node_mask[ub];
-                const uint64_t m = stored & box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi,
-                                                     lo[1] - 4 * bj, hi[1] - 4 * bj,
-                                                     lo[2] - 4 * bk, hi[2] - 4 * bk);
+                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
-                const Vec3<Real> base_idx(Real(S(4 * bi)), Real(S(4 * bj)), Real(S(4 * bk)));
                 uint64_t pass_bits = 0;
                 for (int base = 0; base < 64; base += L) {
                     const uint32_t want = uint32_t(m >> base) & lane_bits;
                     if (!want) continue;
-                    const Vec3<Real> x(
-                        Real(lm.origin.x) + h * (base_idx.x + num::load<Real>(off.i + base)),
-                        Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
-                        Real(lm.origin.z) + h * (base_idx.z + num::load<Real>(off.k + base)));
+                    const Vec3<Real> x = brick_node_packet<Real>(lm, bi, bj, bk, base);
                     const Vec3<Real> dx = x - Pv;
                     num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
                     // From inside its convex solid, P's own primitive blocks exactly the nodes
@@ -514,14 +533,14 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                 if (uniform) {
                     const uint32_t cls = lm.brick_class[ub];
                     const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                    if (pass_bits & lm.class_a[ub]) uniform = same_as_ref(first);
+                    if (pass_bits & lm.class_a[ub]) uniform = common.take(first);
                     const uint64_t in_b = pass_bits & ~lm.class_a[ub];
                     if (uniform && in_b && ((cls >> 30) & 1u))
-                        uniform = same_as_ref(first + size_t((cls >> 24) & 63u) * lm.lights);
+                        uniform = common.take(first + size_t((cls >> 24) & 63u) * lm.lights);
                     else if (uniform && in_b)  // class B mixed: its nodes here may agree
                         for (uint64_t bits = in_b; bits && uniform; bits &= bits - 1) {
                             const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
-                            uniform = same_as_ref(
+                            uniform = common.take(
                                 first + size_t(__builtin_popcountll(below)) * lm.lights);
                         }
                 }
@@ -537,7 +556,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     if (nn == 0) {
         // No primitive can block: D(P) is every candidate.
         if (uniform) {
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(ref[li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
         for (int b = 0; b < np; ++b) {
@@ -553,12 +572,12 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     }
     if (nn != 0)  // pad the last node packet for the segment tests
         for (int k = nc; k < nc + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
-    if (known) uniform = true, ref = known;
+    if (known) uniform = true, common.ref = known;
     for (int base = tested; base < nc && nn != 0; base += L) {
         uint32_t seen = visible(base);
         if (uniform) {
             if (!seen) continue;
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(ref[li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
         for (; seen; seen &= seen - 1) {
@@ -594,10 +613,9 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
     for (int a = 0; a < 3; ++a)
         mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
     const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
-    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack), h(lm.h);
+    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack);
     const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
     const Real zero = num::constant<Real>(0.0);
-    const BrickOffsets<S>& off = brick_offsets<S>;
     // Points on the outside of a convex solid: a node in front of a tangent plane lies
     // outside the solid, so outside the solid shrunk by the slack (a sphere: to the points'
     // least distance out_r from its centre, less the slack).
@@ -612,32 +630,20 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
             shrunk.b = shrunk.b - Vec3<S>(slack, slack, slack);
         }
     }
-    const uint8_t* ref = nullptr;
-    auto same = [&](const uint8_t* q) {
-        if (!ref) ref = q;
-        for (uint32_t li = 0; li < lm.lights; ++li)
-            if (q[li] != ref[li]) return false;
-        return true;
-    };
+    CommonBytes common{lm.lights};
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t found = lm.find_brick(bi, bj, bk);
                 if (found < 0) continue;
                 const uint32_t ub = uint32_t(found);
-                const uint64_t m = lm.node_mask[ub] &
-                                   box_mask(lo[0] - 4 * bi, hi[0] - 4 * bi, lo[1] - 4 * bj,
-                                            hi[1] - 4 * bj, lo[2] - 4 * bk, hi[2] - 4 * bk);
+                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
-                const Vec3<Real> base_idx(Real(S(4 * bi)), Real(S(4 * bj)), Real(S(4 * bk)));
                 uint64_t pass_bits = 0;
                 for (int base = 0; base < 64; base += L) {
                     const uint32_t want = uint32_t(m >> base) & lane_bits;
                     if (!want) continue;
-                    const Vec3<Real> x(
-                        Real(lm.origin.x) + h * (base_idx.x + num::load<Real>(off.i + base)),
-                        Real(lm.origin.y) + h * (base_idx.y + num::load<Real>(off.j + base)),
-                        Real(lm.origin.z) + h * (base_idx.z + num::load<Real>(off.k + base)));
+                    const Vec3<Real> x = brick_node_packet<Real>(lm, bi, bj, bk, base);
                     const Vec3<Real> gap = vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
                     num::Mask<Real> ok = dot(gap, gap) <= reach2;
                     if (n) ok = ok & (dot(x, nv) > front);
@@ -648,19 +654,20 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 if (!pass_bits) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                if ((pass_bits & lm.class_a[ub]) && !same(first)) return nullptr;
+                if ((pass_bits & lm.class_a[ub]) && !common.take(first)) return nullptr;
                 const uint64_t in_b = pass_bits & ~lm.class_a[ub];
                 if (in_b && ((cls >> 30) & 1u)) {
-                    if (!same(first + size_t((cls >> 24) & 63u) * lm.lights)) return nullptr;
+                    if (!common.take(first + size_t((cls >> 24) & 63u) * lm.lights))
+                        return nullptr;
                 } else {
                     for (uint64_t bits = in_b; bits; bits &= bits - 1) {
                         const uint64_t below = lm.node_mask[ub] & ((bits & (~bits + 1)) - 1);
-                        if (!same(first + size_t(__builtin_popcountll(below)) * lm.lights))
+                        if (!common.take(first + size_t(__builtin_popcountll(below)) * lm.lights))
                             return nullptr;
                     }
                 }
             }
-    return ref;
+    return common.ref;
 }
 
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
