@@ -31,10 +31,13 @@ inline const GridData<S>& grid_data(const void* p) {
 /// Rays leave a surface from this far off it, along the normal on the side they go to.
 /// Hit points carry a rounding error of a few float ulps of the scene's extent (the largest
 /// coordinate magnitude or the diagonal, whichever is larger), amplified by the intersection
-/// formulas; 2^10 float epsilons of the extent is over a hundred times that error and still
-/// far below a pixel's footprint. Every path uses the same value so that their pictures match.
+/// formulas (a sphere root: about an ulp of the distance travelled); 2^7 float epsilons of
+/// the extent is tens of times that error. It must also stay small against the smallest
+/// features: with 2^10, balls.nff (spheres of radius 0.006 on a floor of 24 units) lost 0.5 %
+/// of its reflection rays to the offset (SPD count 174208 against Haines' 175095; 174910 with
+/// 2^7). Every path uses the same value so that their pictures match.
 inline double spawn_offset_for_extent(double extent) {
-    return 1024.0 * 1.1920928955078125e-7 * extent;
+    return 128.0 * 1.1920928955078125e-7 * extent;
 }
 
 }  // namespace lmm::detail
