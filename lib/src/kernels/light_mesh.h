@@ -309,6 +309,27 @@ inline Vec3<Real> brick_node_packet(const LightMeshData<S>& lm, int32_t bi, int3
 }
 
 
+/// Steps 1-2 over the candidate nodes m of brick (bi, bj, bk), a packet of nodes at a time:
+/// `test(x)` gives the lanes of node positions x that pass, `on_pass(x, base, bits)` sees each
+/// packet with passing nodes. Returns the passing node bits.
+template <class Real, class S, class Test, class OnPass>
+inline uint64_t brick_pass_bits(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
+                                uint64_t m, Test&& test, OnPass&& on_pass) {
+    constexpr int L = num::lanes<Real>;
+    constexpr uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
+    uint64_t pass_bits = 0;
+    for (int base = 0; base < 64; base += L) {
+        const uint32_t want = uint32_t(m >> base) & lane_bits;
+        if (!want) continue;
+        const Vec3<Real> x = brick_node_packet<Real>(lm, bi, bj, bk, base);
+        const uint32_t pass = want & num::bits(test(x));
+        if (!pass) continue;
+        pass_bits |= uint64_t(pass) << base;
+        on_pass(x, base, pass);
+    }
+    return pass_bits;
+}
+
 /// How P's own primitive takes part in step 3 (the shortcuts only; the literal way tests it
 /// like any other): it cannot block a node in front of P when it is planar and flat shaded or
 /// P is on the outside of a convex solid; from the inside of a convex solid it blocks exactly
@@ -424,7 +445,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     // bytes, class B nodes share bytes when the class word says so.
     const bool list_nodes = nn != 0;
     const bool inside_only = shortcuts && own_mode == own_blocks_outside;
-    const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     alignas(64) S px[L], py[L], pz[L];
     const Vec3<Real> Pv(P), nv(n);
     const Real r2(lm.r2), eps(lm.eps);
@@ -497,30 +517,28 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                 const uint64_t stored = lm.node_mask[ub];
                 const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
-                uint64_t pass_bits = 0;
-                for (int base = 0; base < 64; base += L) {
-                    const uint32_t want = uint32_t(m >> base) & lane_bits;
-                    if (!want) continue;
-                    const Vec3<Real> x = brick_node_packet<Real>(lm, bi, bj, bk, base);
-                    const Vec3<Real> dx = x - Pv;
-                    num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
-                    // From inside its convex solid, P's own primitive blocks exactly the nodes
-                    // outside it (OwnMode): drop them here, before the uniform check.
-                    if (inside_only) ok = ok & inside_solid(g.prims[own], x);
-                    uint32_t pass = want & num::bits(ok);
-                    if (!pass) continue;
-                    pass_bits |= uint64_t(pass) << base;
-                    if (!list_nodes) continue;
-                    num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
-                    for (; pass; pass &= pass - 1) {
-                        const int lane = __builtin_ctz(pass);
-                        const uint64_t below = stored & ((uint64_t(1) << (base + lane)) - 1);
-                        const size_t id = size_t(lm.node_first[ub]) +
-                                          size_t(__builtin_popcountll(below));
-                        xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
-                        qp[nc++] = lm.q + id * lm.lights;
-                    }
-                }
+                const uint64_t pass_bits = brick_pass_bits<Real>(
+                    lm, bi, bj, bk, m,
+                    [&](const Vec3<Real>& x) {
+                        const Vec3<Real> dx = x - Pv;
+                        num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
+                        // From inside its convex solid, P's own primitive blocks exactly the
+                        // nodes outside it (OwnMode): drop them here, before the uniform check.
+                        if (inside_only) ok = ok & inside_solid(g.prims[own], x);
+                        return ok;
+                    },
+                    [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                        if (!list_nodes) return;
+                        num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
+                        for (; pass; pass &= pass - 1) {
+                            const int lane = __builtin_ctz(pass);
+                            const uint64_t below = stored & ((uint64_t(1) << (base + lane)) - 1);
+                            const size_t id = size_t(lm.node_first[ub]) +
+                                              size_t(__builtin_popcountll(below));
+                            xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
+                            qp[nc++] = lm.q + id * lm.lights;
+                        }
+                    });
                 if (!pass_bits) continue;
                 count += __builtin_popcountll(pass_bits);
                 passed_brick[np] = ub, passed_bits[np++] = pass_bits;
@@ -607,8 +625,6 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                                   const int32_t lo[3], const int32_t hi[3],
                                   const Prim<S>* inside_of, const Prim<S>* outside_of = nullptr,
                                   S out_r = S(0)) {
-    constexpr int L = num::lanes<Real>;
-    const uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     S mag = lm.r;
     for (int a = 0; a < 3; ++a)
         mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
@@ -639,18 +655,18 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 const uint32_t ub = uint32_t(found);
                 const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
-                uint64_t pass_bits = 0;
-                for (int base = 0; base < 64; base += L) {
-                    const uint32_t want = uint32_t(m >> base) & lane_bits;
-                    if (!want) continue;
-                    const Vec3<Real> x = brick_node_packet<Real>(lm, bi, bj, bk, base);
-                    const Vec3<Real> gap = vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
-                    num::Mask<Real> ok = dot(gap, gap) <= reach2;
-                    if (n) ok = ok & (dot(x, nv) > front);
-                    if (inside_of) ok = ok & inside_solid(*inside_of, x);
-                    if (outside_of) ok = ok & !inside_solid(shrunk, x);
-                    pass_bits |= uint64_t(want & num::bits(ok)) << base;
-                }
+                const uint64_t pass_bits = brick_pass_bits<Real>(
+                    lm, bi, bj, bk, m,
+                    [&](const Vec3<Real>& x) {
+                        const Vec3<Real> gap =
+                            vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
+                        num::Mask<Real> ok = dot(gap, gap) <= reach2;
+                        if (n) ok = ok & (dot(x, nv) > front);
+                        if (inside_of) ok = ok & inside_solid(*inside_of, x);
+                        if (outside_of) ok = ok & !inside_solid(shrunk, x);
+                        return ok;
+                    },
+                    [](const Vec3<Real>&, int, uint32_t) {});
                 if (!pass_bits) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;

@@ -102,37 +102,29 @@ inline xsimd::batch<float, A> max(const xsimd::batch<float, A>& a,
     return xsimd::max(a, b);
 }
 /// Smallest and largest lane (AVX-512 by its reduction sequences, elsewhere through memory).
-template <class A>
-inline float reduce_min(const xsimd::batch<float, A>& x) {
+template <bool Largest, class A>
+inline float reduce_extreme(const xsimd::batch<float, A>& x) {
     constexpr int n = static_cast<int>(xsimd::batch<float, A>::size);
 #if defined(__AVX512F__)
     if constexpr (sizeof(typename xsimd::batch<float, A>::register_type) == 64) {
-        return _mm512_reduce_min_ps(x);
+        return Largest ? _mm512_reduce_max_ps(x) : _mm512_reduce_min_ps(x);
     } else
 #endif
     {
         alignas(64) float b[n];
         x.store_aligned(b);
         float r = b[0];
-        for (int i = 1; i < n; ++i) r = b[i] < r ? b[i] : r;
+        for (int i = 1; i < n; ++i) r = (Largest ? b[i] > r : b[i] < r) ? b[i] : r;
         return r;
     }
 }
 template <class A>
+inline float reduce_min(const xsimd::batch<float, A>& x) {
+    return reduce_extreme<false>(x);
+}
+template <class A>
 inline float reduce_max(const xsimd::batch<float, A>& x) {
-    constexpr int n = static_cast<int>(xsimd::batch<float, A>::size);
-#if defined(__AVX512F__)
-    if constexpr (sizeof(typename xsimd::batch<float, A>::register_type) == 64) {
-        return _mm512_reduce_max_ps(x);
-    } else
-#endif
-    {
-        alignas(64) float b[n];
-        x.store_aligned(b);
-        float r = b[0];
-        for (int i = 1; i < n; ++i) r = b[i] > r ? b[i] : r;
-        return r;
-    }
+    return reduce_extreme<true>(x);
 }
 template <class A>
 inline float lane(const xsimd::batch<float, A>& x, int i) {
