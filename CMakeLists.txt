@@ -37,7 +37,9 @@ list(REMOVE_ITEM LMM_HOST_SRC
      "${CMAKE_CURRENT_SOURCE_DIR}/demo/main.cpp"
      "${CMAKE_CURRENT_SOURCE_DIR}/demo/sheet.cpp")
 file(GLOB LMM_TEST_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/unit/*.cpp")
-file(GLOB LMM_BENCH_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/*.cpp")
+# Benchmarks: each tests/bench/<name>.cpp is a program lmm-<name> over tests/bench/common/.
+file(GLOB LMM_BENCH_MAINS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/*.cpp")
+file(GLOB LMM_BENCH_COMMON CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/common/*.cpp")
 
 # The library: strict warnings, no exceptions, no RTTI.
 add_library(lmm STATIC ${LMM_LIB_SRC})
@@ -82,10 +84,17 @@ if(LMM_BUILD_TESTS AND LMM_TEST_SRC)
         ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>")
 endif()
 
-if(LMM_BENCH_SRC)
-    add_executable(lmm-bench ${LMM_BENCH_SRC})
-    target_include_directories(lmm-bench PRIVATE
+if(LMM_BENCH_MAINS)
+    add_library(lmm_bench_common STATIC ${LMM_BENCH_COMMON})
+    target_include_directories(lmm_bench_common PUBLIC
+        "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/common"
         "${CMAKE_CURRENT_SOURCE_DIR}/lib/src" "${CMAKE_CURRENT_SOURCE_DIR}/ports/${LMM_PORT}")
-    target_compile_options(lmm-bench PRIVATE ${LMM_HOST_WARN})
-    target_link_libraries(lmm-bench PRIVATE lmm_host)
+    target_compile_options(lmm_bench_common PRIVATE ${LMM_HOST_WARN})
+    target_link_libraries(lmm_bench_common PUBLIC lmm_host)
+    foreach(main ${LMM_BENCH_MAINS})
+        get_filename_component(name "${main}" NAME_WE)
+        add_executable(lmm-${name} "${main}")
+        target_compile_options(lmm-${name} PRIVATE ${LMM_HOST_WARN})
+        target_link_libraries(lmm-${name} PRIVATE lmm_bench_common)
+    endforeach()
 endif()

@@ -4,7 +4,7 @@
 #
 #   make demo    set up Debian packages, build, render the paper figures into out/figures/
 #   make test    set up, build and run every test (ends with "tests: N passed, N failed")
-#   make bench   build and run the benchmark
+#   make bench   set up the benchmark extras, build and run every benchmark into out/bench/
 #   make lib     only liblmm.a (no dependency but the compiler and xsimd headers)
 
 CXX       ?= g++
@@ -25,23 +25,28 @@ HOST_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) -Wall -Wextra -Ilib/include -Idemo
 LIB_SRC   := $(wildcard lib/src/*.cpp lib/src/build/*.cpp) $(wildcard ports/$(PORT)/*.cpp)
 HOST_SRC  := $(filter-out demo/main.cpp demo/sheet.cpp,$(wildcard demo/*.cpp))
 TEST_SRC  := $(wildcard tests/unit/*.cpp)
-BENCH_SRC := $(wildcard tests/bench/*.cpp)
+# Each tests/bench/<name>.cpp is a benchmark program lmm-<name>, linked with tests/bench/common/.
+BENCH_MAIN_SRC   := $(wildcard tests/bench/*.cpp)
+BENCH_COMMON_SRC := $(wildcard tests/bench/common/*.cpp)
 
 LIB_OBJ   := $(LIB_SRC:%.cpp=$(BUILD)/%.o)
 HOST_OBJ  := $(HOST_SRC:%.cpp=$(BUILD)/%.o)
 TEST_OBJ  := $(TEST_SRC:%.cpp=$(BUILD)/%.o)
-BENCH_OBJ := $(BENCH_SRC:%.cpp=$(BUILD)/%.o)
+BENCH_COMMON_OBJ := $(BENCH_COMMON_SRC:%.cpp=$(BUILD)/%.o)
+BENCH_OBJ := $(BENCH_MAIN_SRC:%.cpp=$(BUILD)/%.o) $(BENCH_COMMON_OBJ)
 
 LIBLMM    := $(BUILD)/liblmm.a
 LIBHOST   := $(BUILD)/liblmm_host.a
 DEMO      := $(BUILD)/lmm-demo
 SHEET     := $(BUILD)/lmm-sheet
 TESTS     := $(BUILD)/lmm-tests
-BENCH     := $(BUILD)/lmm-bench
+BENCHES   := $(BENCH_MAIN_SRC:tests/bench/%.cpp=$(BUILD)/lmm-%)
 FIGURES   ?= out/figures
+BENCH_OUT ?= out/bench
+BENCH_ARGS ?=
 
 .PHONY: all lib setup demo test bench figures clean
-all: $(LIBLMM) $(DEMO) $(TESTS) $(BENCH)
+all: $(LIBLMM) $(DEMO) $(TESTS) $(BENCHES)
 lib: $(LIBLMM)
 
 setup:
@@ -56,8 +61,9 @@ test: setup
 	@LMM_DEMO=$(DEMO) $(TESTS)
 
 bench: setup
-	@$(MAKE) --no-print-directory $(BENCH)
-	@$(BENCH)
+	@bash $(SETUP) bench
+	@$(MAKE) --no-print-directory $(BENCHES) $(DEMO)
+	@bash tests/bench/run_bench.sh $(BUILD) $(BENCH_OUT) $(BENCH_ARGS)
 
 $(BUILD)/lib/%.o: lib/%.cpp
 	@mkdir -p $(dir $@)
@@ -70,7 +76,7 @@ $(BUILD)/demo/%.o: demo/%.cpp
 	$(CXX) $(HOST_FLAGS) -MMD -MP -c $< -o $@
 $(BUILD)/tests/%.o: tests/%.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(HOST_FLAGS) -Ilib/src -Iports/$(PORT) -MMD -MP -c $< -o $@
+	$(CXX) $(HOST_FLAGS) -Ilib/src -Iports/$(PORT) -Itests/bench/common -MMD -MP -c $< -o $@
 
 $(LIBLMM): $(LIB_OBJ)
 	$(AR) rcs $@ $^
@@ -82,8 +88,9 @@ $(SHEET): $(BUILD)/demo/sheet.o $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread -o $@
 $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lgtest -lpng -pthread -o $@
-$(BENCH): $(BENCH_OBJ) $(LIBHOST) $(LIBLMM)
-	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread -o $@
+# BENCH_LIBS_<name>: extra libraries of benchmark <name> (e.g. a peer renderer).
+$(BUILD)/lmm-%: $(BUILD)/tests/bench/%.o $(BENCH_COMMON_OBJ) $(LIBHOST) $(LIBLMM)
+	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread $(BENCH_LIBS_$*) -o $@
 
 clean:
 	rm -rf $(BUILD)

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian packages lmm needs to build, test and render, and only those missing.
 # Run as root on Debian 12 (`make demo` and `make test` call it). Says what it installs.
+#   setup-debian.sh         build, test and demo packages
+#   setup-debian.sh bench   the benchmark's extras: gnuplot (charts), Embree and POV-Ray (peers)
 set -euo pipefail
 needed=(g++ make cmake libxsimd-dev libglm-dev libpng-dev libgtest-dev pkg-config)
+if [ "${1:-}" = "bench" ]; then
+    needed=(gnuplot-nox libembree-dev povray)
+fi
 missing=()
 for p in "${needed[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

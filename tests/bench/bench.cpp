@@ -7,35 +7,17 @@
 //   lmm-bench [--reps N] [--quick] [--csv DIR]
 //
 // Scenes are read from $LMM_SOURCE_DIR/demo/scenes/ (LMM_SOURCE_DIR defaults to ".").
-#include <algorithm>
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <functional>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <sys/stat.h>
-
-#include <glm/glm.hpp>
-#include <glm/gtc/constants.hpp>
-#include <glm/gtc/quaternion.hpp>
-
-#include "glm_convert.h"
-#include "nff_reader.h"
-#include "render_job.h"
-
-namespace lmm::detail {
-const char* simd_arch_name();
-int simd_lanes();
-}  // namespace lmm::detail
+#include "bench_util.h"
 
 namespace {
 
 using namespace lmm;
+using namespace lmm::bench;
 
 const char* usage =
     "usage: lmm-bench [--reps N] [--quick] [--csv DIR]\n"
@@ -43,223 +25,6 @@ const char* usage =
     "  --quick    3 repetitions and fewer scenes, for a fast check\n"
     "  --csv DIR  also write every table as DIR/<table>.csv\n"
     "Scenes come from $LMM_SOURCE_DIR/demo/scenes/ (default: ./demo/scenes/).\n";
-
-// ---------------------------------------------------------------------------------------------
-// Output: Markdown tables on stdout, optionally CSV files.
-
-struct Table {
-    std::string id;     // CSV file name without extension
-    std::string title;  // Markdown heading
-    std::vector<std::string> header;
-    std::vector<std::vector<std::string>> rows;
-    std::vector<std::string> notes;  // printed under the table
-};
-
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
-
-std::string fmt_u(unsigned long long v) { return std::to_string(v); }
-
-void print_markdown(const Table& t) {
-    std::printf("## %s\n\n", t.title.c_str());
-    auto line = [](const std::vector<std::string>& cells) {
-        std::printf("|");
-        for (const std::string& c : cells) std::printf(" %s |", c.c_str());
-        std::printf("\n");
-    };
-    line(t.header);
-    std::printf("|");
-    for (size_t i = 0; i < t.header.size(); ++i) std::printf(i == 0 ? " --- |" : " ---: |");
-    std::printf("\n");
-    for (const auto& r : t.rows) line(r);
-    if (!t.notes.empty()) std::printf("\n");
-    for (const std::string& n : t.notes) std::printf("%s\n", n.c_str());
-    std::printf("\n");
-    std::fflush(stdout);
-}
-
-std::string csv_cell(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-}
-
-bool write_csv(const std::string& dir, const Table& t) {
-    const std::string path = dir + "/" + t.id + ".csv";
-    FILE* f = std::fopen(path.c_str(), "w");
-    if (!f) {
-        std::fprintf(stderr, "lmm-bench: cannot write %s: %s\n", path.c_str(),
-                     std::strerror(errno));
-        return false;
-    }
-    auto line = [f](const std::vector<std::string>& cells) {
-        for (size_t i = 0; i < cells.size(); ++i)
-            std::fprintf(f, "%s%s", i ? "," : "", csv_cell(cells[i]).c_str());
-        std::fprintf(f, "\n");
-    };
-    line(t.header);
-    for (const auto& r : t.rows) line(r);
-    const bool ok = std::fclose(f) == 0;
-    if (!ok) std::fprintf(stderr, "lmm-bench: error writing %s\n", path.c_str());
-    return ok;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Measurement.
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-/// One measured configuration: run() performs it once and returns its metrics (milliseconds
-/// or any other per-run number); the median of every metric is taken over the repetitions.
-struct Config {
-    std::string label;  // for progress
-    std::function<std::vector<double>()> run;
-};
-
-/// Runs every configuration once to warm up, then `reps` rounds of all of them in turn
-/// (A B C A B C ...). Returns medians[config][metric].
-std::vector<std::vector<double>> measure(const std::string& what, const std::vector<Config>& cfgs,
-                                         int reps) {
-    std::fprintf(stderr, "%s: warm-up", what.c_str());
-    std::fflush(stderr);
-    for (const Config& c : cfgs) c.run();
-    std::vector<std::vector<std::vector<double>>> samples(cfgs.size());  // [cfg][metric][rep]
-    for (int r = 0; r < reps; ++r) {
-        std::fprintf(stderr, ", rep %d/%d", r + 1, reps);
-        std::fflush(stderr);
-        for (size_t i = 0; i < cfgs.size(); ++i) {
-            const std::vector<double> m = cfgs[i].run();
-            if (samples[i].size() < m.size()) samples[i].resize(m.size());
-            for (size_t k = 0; k < m.size(); ++k) samples[i][k].push_back(m[k]);
-        }
-    }
-    std::vector<std::vector<double>> med(cfgs.size());
-    for (size_t i = 0; i < cfgs.size(); ++i)
-        for (const auto& s : samples[i]) med[i].push_back(median(s));
-    std::fprintf(stderr, "\n");
-    for (size_t i = 0; i < cfgs.size(); ++i) {
-        std::fprintf(stderr, "  %-28s", cfgs[i].label.c_str());
-        for (double v : med[i]) std::fprintf(stderr, " %10.3f", v);
-        std::fprintf(stderr, "\n");
-    }
-    return med;
-}
-
-[[noreturn]] void die(const std::string& msg) {
-    std::fprintf(stderr, "lmm-bench: %s\n", msg.c_str());
-    std::exit(1);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Scenes and jobs.
-
-std::string scene_dir() {
-    const char* env = std::getenv("LMM_SOURCE_DIR");
-    const std::string root = env && *env ? env : ".";
-    return root + "/demo/scenes/";
-}
-
-nff::NffScene load(const std::string& name, uint32_t width, uint32_t height) {
-    nff::NffScene s;
-    nff::NffError err;
-    if (!nff::read_nff_file(scene_dir() + name, &s, &err))
-        die(err.what() + " (set LMM_SOURCE_DIR to the source tree)");
-    if (width) s.camera.width = width;
-    if (height) s.camera.height = height;
-    return s;
-}
-
-host::JobOptions job(Method method, Path path, int threads) {
-    host::JobOptions o;
-    o.method = method;
-    o.path = path;
-    o.threads = threads;
-    o.progress = false;
-    return o;
-}
-
-void prepare_or_die(const SceneDesc& scene, const host::JobOptions& o, host::Prepared* p) {
-    std::string error;
-    if (!host::prepare(scene, o, p, &error)) die("prepare: " + error);
-}
-
-void render_or_die(const SceneDesc& scene, const host::Prepared& p, const host::JobOptions& o,
-                   host::Frame* f) {
-    std::string error;
-    if (!host::render(scene, p, o, f, &error)) die("render: " + error);
-}
-
-uint64_t total_rays(const RayStats& s) {
-    return s.eye_rays + s.reflect_rays + s.refract_rays + s.shadow_rays;
-}
-
-std::string size_str(const nff::NffScene& s) {
-    return std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
-}
-
-std::vector<int> thread_counts() {
-    const unsigned hw = std::thread::hardware_concurrency();
-    std::vector<int> t{1};
-    if (hw > 1) t.push_back(int(hw));
-    return t;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Machine.
-
-std::string cpu_model() {
-    FILE* f = std::fopen("/proc/cpuinfo", "r");
-    if (!f) return "unknown";
-    char line[512];
-    std::string model;
-    while (std::fgets(line, sizeof line, f)) {
-        const char* keys[] = {"model name", "Model", "Hardware", "cpu model", "uarch"};
-        for (const char* k : keys) {
-            if (std::strncmp(line, k, std::strlen(k)) != 0) continue;
-            const char* colon = std::strchr(line, ':');
-            if (!colon) continue;
-            std::string v = colon + 1;
-            while (!v.empty() && (v.back() == '\n' || v.back() == ' ')) v.pop_back();
-            while (!v.empty() && v.front() == ' ') v.erase(v.begin());
-            if (!v.empty() && model.empty()) model = v;
-        }
-        if (!model.empty()) break;
-    }
-    std::fclose(f);
-    return model.empty() ? "unknown" : model;
-}
-
-void print_machine(int reps, bool quick) {
-    const unsigned hw = std::thread::hardware_concurrency();
-    std::printf("# lmm-bench\n\n");
-    std::printf("| machine | |\n| --- | --- |\n");
-    std::printf("| CPU | %s |\n", cpu_model().c_str());
-    std::printf("| logical cores (hardware_concurrency) | %u |\n", hw);
-    std::printf("| SIMD arch (simd path) | %s |\n", detail::simd_arch_name());
-    std::printf("| SIMD lanes (float) | %d |\n", detail::simd_lanes());
-    if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-        double l1 = 0, l5 = 0, l15 = 0;
-        if (std::fscanf(f, "%lf %lf %lf", &l1, &l5, &l15) == 3)
-            std::printf("| load average at start (1/5/15 min) | %.2f %.2f %.2f |\n", l1, l5, l15);
-        std::fclose(f);
-    }
-#ifdef __VERSION__
-    std::printf("| compiler | %s |\n", __VERSION__);
-#endif
-    std::printf("| repetitions | %d (median reported, after 1 warm-up run)%s |\n", reps,
-                quick ? ", --quick" : "");
-    std::printf("\n");
-    std::fflush(stdout);
-}
 
 // ---------------------------------------------------------------------------------------------
 // Table 1: rays per second, reference vs simd path, RRTA.
@@ -332,26 +97,6 @@ Table table_rays(const std::vector<RayScene>& scenes, int reps) {
 // ---------------------------------------------------------------------------------------------
 // Table 2: RRTA vs LMM frame time on fig1.
 
-/// fig1 with its light replaced by four lights of a quarter of its intensity on a ring of
-/// radius 3 around it, in the plane through the light perpendicular to the camera's up.
-void four_lights(nff::NffScene* s) {
-    const PointLight l = s->lights.at(0);
-    const glm::dvec3 centre = to_dvec3(l.position);
-    const glm::dvec3 up = glm::normalize(to_dvec3(s->camera.up));
-    // A unit vector perpendicular to up, turned about up in quarter turns.
-    const glm::dvec3 seed = std::fabs(up.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 0, 1);
-    const glm::dvec3 a = glm::normalize(glm::cross(up, seed));
-    const double radius = 3.0;
-    s->lights.clear();
-    for (int i = 0; i < 4; ++i) {
-        const glm::dquat turn = glm::angleAxis(double(i) * glm::half_pi<double>(), up);
-        PointLight q;
-        q.position = to_float3(centre + radius * (turn * a));
-        q.intensity = to_float3(0.25 * to_dvec3(l.intensity));
-        s->lights.push_back(q);
-    }
-}
-
 Table table_frame(int reps) {
     Table t;
     t.id = "rrta_vs_lmm";
@@ -361,7 +106,7 @@ Table table_frame(int reps) {
     const std::vector<int> threads = thread_counts();
     for (int lights : {1, 4}) {
         nff::NffScene nffs = load("fig1.nff", 640, 480);
-        if (lights == 4) four_lights(&nffs);
+        if (lights == 4) ring_lights(&nffs, 4, 3.0);
         const SceneDesc scene = nffs.desc();
         host::Prepared prep_rrta;
         prepare_or_die(scene, job(Method::rrta, Path::simd, 1), &prep_rrta);
@@ -471,16 +216,6 @@ Table table_mesh(int reps) {
     return t;
 }
 
-bool parse_reps(const char* s, int* out) {
-    if (!s) return false;
-    errno = 0;
-    char* end = nullptr;
-    const long v = std::strtol(s, &end, 10);
-    if (end == s || *end != '\0' || errno == ERANGE || v < 1 || v > 1000) return false;
-    *out = int(v);
-    return true;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -495,7 +230,7 @@ int main(int argc, char** argv) {
         } else if (a == "--quick") {
             quick = true;
         } else if (a == "--reps") {
-            if (!parse_reps(i + 1 < argc ? argv[i + 1] : nullptr, &reps)) {
+            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &reps)) {
                 std::fprintf(stderr, "lmm-bench: --reps needs a whole number in [1, 1000]\n");
                 return 2;
             }
@@ -513,13 +248,9 @@ int main(int argc, char** argv) {
         }
     }
     if (quick && !reps_given) reps = 3;
-    if (!csv_dir.empty() && mkdir(csv_dir.c_str(), 0777) != 0 && errno != EEXIST) {
-        std::fprintf(stderr, "lmm-bench: cannot create %s: %s\n", csv_dir.c_str(),
-                     std::strerror(errno));
-        return 1;
-    }
+    if (!csv_dir.empty() && !ensure_dir(csv_dir)) return 1;
 
-    print_machine(reps, quick);
+    print_machine("lmm-bench", reps, quick);
     std::vector<RayScene> ray_scenes = {{"fig1.nff", 640, 480}, {"fig5.nff", 640, 480},
                                         {"balls.nff", 512, 512}, {"tetra.nff", 512, 512},
                                         {"gears.nff", 512, 512}};
