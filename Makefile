@@ -41,6 +41,10 @@ DEMO      := $(BUILD)/lmm-demo
 SHEET     := $(BUILD)/lmm-sheet
 TESTS     := $(BUILD)/lmm-tests
 BENCHES   := $(BENCH_MAIN_SRC:tests/bench/%.cpp=$(BUILD)/lmm-%)
+# lmm-peers needs Embree 3 (an optional benchmark dependency): left out where it is missing.
+ifeq ($(wildcard /usr/include/embree3/rtcore.h),)
+BENCHES   := $(filter-out $(BUILD)/lmm-peers,$(BENCHES))
+endif
 FIGURES   ?= out/figures
 BENCH_OUT ?= out/bench
 BENCH_ARGS ?=
@@ -91,8 +95,12 @@ $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 # BENCH_LIBS_<name>: extra libraries of benchmark <name> (e.g. a peer renderer).
 $(BUILD)/lmm-%: $(BUILD)/tests/bench/%.o $(BENCH_COMMON_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread $(BENCH_LIBS_$*) -o $@
+# lmm-peers: Embree 3 and POV-Ray side by side, helpers in tests/bench/peers/.
+PEERS_OBJ := $(patsubst %.cpp,$(BUILD)/%.o,$(wildcard tests/bench/peers/*.cpp))
+BENCH_LIBS_peers := -lembree3
+$(BUILD)/lmm-peers: $(PEERS_OBJ)
 
 clean:
 	rm -rf $(BUILD)
 
--include $(LIB_OBJ:.o=.d) $(HOST_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d) $(BUILD)/demo/main.d $(BUILD)/demo/sheet.d
+-include $(LIB_OBJ:.o=.d) $(HOST_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d) $(PEERS_OBJ:.o=.d) $(BUILD)/demo/main.d $(BUILD)/demo/sheet.d

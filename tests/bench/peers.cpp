@@ -1,0 +1,570 @@
+// lmm-peers: lmm's simd path side by side with the ray tracers users would pick instead, in one
+// run (issue 3, section 3): Embree 3 (single rays and 16-wide packets, same scenes, same rays,
+// same shading) and POV-Ray (area light). Markdown on stdout, CSV, images and charts in --out.
+// Every time is the median over --reps alternating repetitions after a warm-up (measure()).
+//
+//   lmm-peers [--reps N] [--quick] [--out DIR]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "bench_util.h"
+#include "image_io.h"
+#include "image_metrics.h"
+#include "peers/embree_render.h"
+#include "peers/embree_scene.h"
+#include "peers/pov_scene.h"
+
+namespace {
+
+using namespace lmm;
+using namespace lmm::bench;
+using namespace lmm::peers;
+
+const char* usage =
+    "usage: lmm-peers [--reps N] [--quick] [--out DIR]\n"
+    "  --reps N   repetitions per configuration, median reported (default 5; 3 with --quick)\n"
+    "  --quick    fewer scenes, smaller images, fewer samples: a check in under a minute\n"
+    "  --out DIR  CSV tables, images, .pov file and chart data (default out/bench/lmm-peers)\n";
+
+struct Options {
+    int reps = 5;
+    bool quick = false;
+    std::string out = "out/bench/lmm-peers";
+};
+
+std::string thread_label(int t) { return std::to_string(t) + "t"; }
+
+double mrays(uint64_t rays, double ms) { return double(rays) / (ms * 1e3); }
+
+double rel_diff_pct(uint64_t a, uint64_t b) {
+    return b ? 100.0 * (double(a) - double(b)) / double(b) : (a ? 100.0 : 0.0);
+}
+
+void build_or_die(const SceneDesc& scene, EmbreeScene* es) {
+    std::string error;
+    if (!es->build(scene, &error)) die("embree: " + error);
+}
+
+/// One ratio of the summary chart: lmm speed / peer speed (> 1: lmm faster).
+struct Ratio {
+    std::string label;
+    double value;
+};
+
+// ---------------------------------------------------------------------------------------------
+// 1. Same scenes, same rays: eye and eye + shadow rays per second.
+
+struct RayScene {
+    const char* file;
+    uint32_t w, h;
+};
+
+Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
+                 std::vector<Ratio>* ratios, Table* counts_table) {
+    Table t;
+    t.id = "rays_per_second";
+    t.title = "1. Eye and eye + shadow rays per second: lmm simd vs Embree 3 (same rays)";
+    t.header = {"scene", "image", "rays", "threads", "lmm ms", "Embree 1-ray ms",
+                "Embree 16-packet ms", "lmm Mrays/s", "Embree 1-ray Mrays/s",
+                "Embree 16-packet Mrays/s", "lmm / Embree 1-ray", "lmm / Embree 16-packet",
+                "target (lmm >= best Embree)"};
+    counts_table->id = "ray_counts";
+    counts_table->title = "1b. Ray counts of the same work (eye + shadow rays, 1 thread)";
+    counts_table->header = {"scene", "eye rays", "lmm eye hits", "Embree eye hits",
+                            "hits diff %", "lmm shadow rays", "Embree shadow rays",
+                            "shadow diff %", "image RMSE lmm vs Embree"};
+    const std::vector<int> threads = thread_counts();
+    for (const RayScene& rs : scenes) {
+        nff::NffScene full = load(rs.file, rs.w, rs.h);
+        nff::NffScene dark = full;
+        dark.lights.clear();  // eye rays only: no light, so no shadow ray
+        EmbreeScene es_full, es_dark;
+        const SceneDesc sd_full = full.desc(), sd_dark = dark.desc();
+        build_or_die(sd_full, &es_full);
+        build_or_die(sd_dark, &es_dark);
+        host::Prepared prep_full, prep_dark;
+        prepare_or_die(sd_full, job(Method::rrta, Path::simd, 1), &prep_full);
+        prepare_or_die(sd_dark, job(Method::rrta, Path::simd, 1), &prep_dark);
+        struct Cell {
+            uint64_t rays = 0;
+        };
+        // [workload][threads][renderer]
+        std::vector<uint64_t> rays(2 * threads.size() * 3, 0);
+        std::vector<Config> cfgs;
+        host::Frame lmm_img;
+        EmbreeFrame emb_img;
+        for (int w = 0; w < 2; ++w) {
+            const SceneDesc* sd = w == 0 ? &sd_dark : &sd_full;
+            const host::Prepared* prep = w == 0 ? &prep_dark : &prep_full;
+            const EmbreeScene* es = w == 0 ? &es_dark : &es_full;
+            for (size_t ti = 0; ti < threads.size(); ++ti) {
+                const size_t base = (size_t(w) * threads.size() + ti) * 3;
+                host::JobOptions lo = job(Method::rrta, Path::simd, threads[ti]);
+                lo.max_depth = 1;
+                const bool keep = w == 1 && ti == 0;
+                cfgs.push_back({std::string(w ? "eye+shadow" : "eye") + " lmm " +
+                                    thread_label(threads[ti]),
+                                [sd, prep, lo, r = &rays[base], keep, &lmm_img]() {
+                                    host::Frame f;
+                                    render_or_die(*sd, *prep, lo, &f);
+                                    *r = f.stats.eye_rays + f.stats.shadow_rays;
+                                    if (keep) lmm_img = f;
+                                    return std::vector<double>{f.render_ms};
+                                }});
+                for (int m = 0; m < 2; ++m) {
+                    EmbreeRenderOptions eo;
+                    eo.mode = m == 0 ? TraceMode::single : TraceMode::packet16;
+                    eo.threads = threads[ti];
+                    eo.max_depth = 1;
+                    const bool keep_e = keep && m == 0;
+                    cfgs.push_back({std::string(w ? "eye+shadow" : "eye") + " embree " +
+                                        (m == 0 ? "1-ray " : "16-pkt ") +
+                                        thread_label(threads[ti]),
+                                    [es, sd, eo, r = &rays[base + 1 + size_t(m)], keep_e,
+                                     &emb_img]() {
+                                        EmbreeFrame f;
+                                        embree_render(*es, *sd, eo, &f);
+                                        *r = f.counts.eye_rays + f.counts.shadow_rays;
+                                        if (keep_e) emb_img = std::move(f);
+                                        return std::vector<double>{f.render_ms};
+                                    }});
+                }
+            }
+        }
+        const auto med = measure(std::string("rays ") + rs.file + " " + size_str(full), cfgs,
+                                 opt.reps);
+        for (int w = 0; w < 2; ++w)
+            for (size_t ti = 0; ti < threads.size(); ++ti) {
+                const size_t base = (size_t(w) * threads.size() + ti) * 3;
+                const double ms[3] = {med[base][0], med[base + 1][0], med[base + 2][0]};
+                double mr[3];
+                for (int k = 0; k < 3; ++k) mr[k] = mrays(rays[base + size_t(k)], ms[k]);
+                const double best = std::max(mr[1], mr[2]);
+                const double ratio = mr[0] / best;
+                std::string target;
+                if (w == 1)
+                    target = ratio >= 1 ? "met (" + fmt("%.2f", ratio) + ")"
+                                        : "missed: lmm " + fmt("%.2fx", 1 / ratio) + " slower";
+                t.rows.push_back({rs.file, size_str(full), w ? "eye + shadow" : "eye",
+                                  std::to_string(threads[ti]), fmt("%.1f", ms[0]),
+                                  fmt("%.1f", ms[1]), fmt("%.1f", ms[2]), fmt("%.2f", mr[0]),
+                                  fmt("%.2f", mr[1]), fmt("%.2f", mr[2]),
+                                  fmt("%.2f", mr[0] / mr[1]), fmt("%.2f", mr[0] / mr[2]),
+                                  target});
+                if (w == 1)
+                    ratios->push_back({std::string(rs.file).substr(0, std::strlen(rs.file) - 4) +
+                                           " " + thread_label(threads[ti]),
+                                       ratio});
+            }
+        const RayStats& ls = lmm_img.stats;
+        const EmbreeCounts& ec = emb_img.counts;
+        const img::ImageError e = img::compare_images(lmm_img.rgb.data(), emb_img.rgb.data(),
+                                                      size_t(full.camera.width) * full.camera.height);
+        counts_table->rows.push_back(
+            {rs.file, fmt_u(ls.eye_rays), fmt_u(ls.eye_hit_rays), fmt_u(ec.eye_hit_rays),
+             fmt("%.3f", rel_diff_pct(ec.eye_hit_rays, ls.eye_hit_rays)), fmt_u(ls.shadow_rays),
+             fmt_u(ec.shadow_rays), fmt("%.3f", rel_diff_pct(ec.shadow_rays, ls.shadow_rays)),
+             fmt("%.2e", e.rmse)});
+    }
+    t.notes = {
+        "Work: one ray through each pixel centre (eye rays) and, for eye + shadow, one shadow ray "
+        "per light per eye hit with n.l > 0 (SPEC 2), shaded (ambient + Phong) in both; no "
+        "reflection or refraction rays (lmm RRTA with max_depth = 1, Embree renderer with the "
+        "same rule). Eye only: the scene with its lights removed (ambient shading only). Rays "
+        "= eye + shadow rays as each renderer counts them (table 1b), over the median render "
+        "time (acceleration-structure build excluded on both sides: lmm grid, Embree BVH).",
+        "Embree 1-ray: rtcIntersect1/rtcOccluded1 pixel by pixel; 16-packet: rtcIntersect16 over "
+        "4x4 pixel tiles, then one rtcOccluded16 per light over the tile's shadow rays (coherent "
+        "context flag). Threads: the same row-chunk pool (host::parallel_chunks, 4 rows) for "
+        "both. Shadow rays through transmitting surfaces: Embree occlusion filter multiplying "
+        "T (see docs/bench/peers.md).",
+        "Ratios: lmm Mrays/s over Embree Mrays/s (> 1: lmm faster). Target: lmm >= the better "
+        "Embree mode on eye + shadow rays, same threads."};
+    return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1c. Full Whitted frame (reflection and refraction, depth 5) on fig1.
+
+Table table_whitted(const Options& opt, uint32_t W, uint32_t H, std::vector<Ratio>* ratios) {
+    Table t;
+    t.id = "whitted_frame";
+    t.title = "1c. Full Whitted frame (max depth 5), fig1.nff " + std::to_string(W) + "x" +
+              std::to_string(H) + ": lmm RRTA simd vs Embree";
+    t.header = {"threads", "lmm ms", "Embree 1-ray ms", "Embree 16-packet eye ms",
+                "lmm rays", "Embree rays", "lmm / best Embree (speed)"};
+    const nff::NffScene nffs = load("fig1.nff", W, H);
+    const SceneDesc sd = nffs.desc();
+    EmbreeScene es;
+    build_or_die(sd, &es);
+    host::Prepared prep;
+    prepare_or_die(sd, job(Method::rrta, Path::simd, 1), &prep);
+    const std::vector<int> threads = thread_counts();
+    std::vector<uint64_t> rays(threads.size() * 3);
+    std::vector<Config> cfgs;
+    for (size_t ti = 0; ti < threads.size(); ++ti) {
+        const host::JobOptions lo = job(Method::rrta, Path::simd, threads[ti]);
+        cfgs.push_back({"whitted lmm " + thread_label(threads[ti]),
+                        [&sd, &prep, lo, r = &rays[ti * 3]]() {
+                            host::Frame f;
+                            render_or_die(sd, prep, lo, &f);
+                            *r = total_rays(f.stats);
+                            return std::vector<double>{f.render_ms};
+                        }});
+        for (int m = 0; m < 2; ++m) {
+            EmbreeRenderOptions eo;
+            eo.mode = m == 0 ? TraceMode::single : TraceMode::packet16;
+            eo.threads = threads[ti];
+            eo.max_depth = 5;
+            cfgs.push_back({std::string("whitted embree ") + (m ? "16-pkt " : "1-ray ") +
+                                thread_label(threads[ti]),
+                            [&es, &sd, eo, r = &rays[ti * 3 + 1 + size_t(m)]]() {
+                                EmbreeFrame f;
+                                embree_render(es, sd, eo, &f);
+                                *r = f.counts.total();
+                                return std::vector<double>{f.render_ms};
+                            }});
+        }
+    }
+    const auto med = measure("whitted fig1", cfgs, opt.reps);
+    for (size_t ti = 0; ti < threads.size(); ++ti) {
+        const double l = med[ti * 3][0], e1 = med[ti * 3 + 1][0], e16 = med[ti * 3 + 2][0];
+        const double ratio = std::min(e1, e16) / l;
+        t.rows.push_back({std::to_string(threads[ti]), fmt("%.1f", l), fmt("%.1f", e1),
+                          fmt("%.1f", e16), fmt_u(rays[ti * 3]), fmt_u(rays[ti * 3 + 2]),
+                          fmt("%.2f", ratio)});
+        ratios->push_back({"Whitted " + thread_label(threads[ti]), ratio});
+    }
+    t.notes = {
+        "Whitted per SPEC 2: reflection on Ks > 0 or T > 0, refraction on T > 0, depth 5, rays "
+        "of weight 0 not traced, pixel centres. Embree 16-packet: eye rays and their shadow rays "
+        "in packets, reflection/refraction subtrees one ray at a time (rtcIntersect1). Speed "
+        "ratio = best Embree ms / lmm ms (> 1: lmm faster)."};
+    return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Soft shadows: Embree area-light sampling vs LMM at equal error.
+
+struct SoftPoint {
+    int n;
+    double ms, rmse;
+};
+
+/// Embree's time at error `e`, interpolating log time and log error linearly in log N between
+/// the measured N (extrapolated past the ends: *where says which).
+double time_at_error(const std::vector<SoftPoint>& pts, double e, std::string* where) {
+    auto lerp = [](const SoftPoint& a, const SoftPoint& b, double e) {
+        const double f = (std::log(e) - std::log(a.rmse)) / (std::log(b.rmse) - std::log(a.rmse));
+        const double logn = std::log(double(a.n)) + f * (std::log(double(b.n)) - std::log(double(a.n)));
+        const double fn = (logn - std::log(double(a.n))) / (std::log(double(b.n)) - std::log(double(a.n)));
+        return std::exp(std::log(a.ms) + fn * (std::log(b.ms) - std::log(a.ms)));
+    };
+    if (e >= pts.front().rmse) {
+        *where = "above N=1 error: N=1 time";
+        return pts.front().ms;
+    }
+    for (size_t i = 0; i + 1 < pts.size(); ++i)
+        if (e <= pts[i].rmse && e >= pts[i + 1].rmse) {
+            *where = "N " + std::to_string(pts[i].n) + "-" + std::to_string(pts[i + 1].n);
+            return lerp(pts[i], pts[i + 1], e);
+        }
+    *where = "below N=" + std::to_string(pts.back().n) + " error: extrapolated";
+    return lerp(pts[pts.size() - 2], pts.back(), e);
+}
+
+struct SoftResult {
+    std::vector<float> truth;
+    double lmm_best_ms = 0, lmm_best_rmse = 0;
+};
+
+Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_n,
+                 std::vector<Ratio>* ratios, SoftResult* res, Table* lmm_table) {
+    Table t;
+    t.id = "soft_embree";
+    t.title = "2a. Soft shadows by area-light sampling with Embree, fig1.nff " +
+              std::to_string(W) + "x" + std::to_string(H) + ", light radius " + fmt("%.2g", R);
+    t.header = {"N", "threads", "Embree 1-ray ms", "Embree 16-packet ms", "shadow rays",
+                "RMSE vs truth", "PSNR dB"};
+    const nff::NffScene nffs = load("fig1.nff", W, H);
+    const SceneDesc sd = nffs.desc();
+    EmbreeScene es;
+    build_or_die(sd, &es);
+    const int all = thread_counts().back();
+    const size_t pixels = size_t(W) * H;
+    // Ground truth: the same estimator with truth_n samples and another seed.
+    {
+        EmbreeRenderOptions eo;
+        eo.threads = all;
+        eo.area_samples = truth_n;
+        eo.area_radius = R;
+        eo.seed = 7777;
+        EmbreeFrame f;
+        std::fprintf(stderr, "soft shadows: ground truth, %d samples per point\n", truth_n);
+        embree_render(es, sd, eo, &f);
+        res->truth = f.rgb;
+        std::string err;
+        img::write_png(opt.out + "/soft_truth.png", int(W), int(H), f.rgb.data(), &err);
+        img::write_pfm(opt.out + "/soft_truth.pfm", int(W), int(H), f.rgb.data(), &err);
+    }
+    const std::vector<int> ns = {1, 4, 16, 64, 256};
+    std::vector<double> rmse(ns.size()), psnr(ns.size());
+    std::vector<uint64_t> srays(ns.size());
+    std::vector<Config> cfgs;
+    for (size_t i = 0; i < ns.size(); ++i)
+        for (int m = 0; m < 2; ++m) {
+            EmbreeRenderOptions eo;
+            eo.mode = m == 0 ? TraceMode::single : TraceMode::packet16;
+            eo.threads = all;
+            eo.area_samples = ns[i];
+            eo.area_radius = R;
+            eo.seed = 1;
+            cfgs.push_back({"soft embree N=" + std::to_string(ns[i]) + (m ? " 16-pkt" : " 1-ray"),
+                            [&, eo, i, m]() {
+                                EmbreeFrame f;
+                                embree_render(es, sd, eo, &f);
+                                if (m == 1) {
+                                    const img::ImageError e = img::compare_images(
+                                        f.rgb.data(), res->truth.data(), pixels);
+                                    rmse[i] = e.rmse, psnr[i] = e.psnr_db;
+                                    srays[i] = f.counts.shadow_rays;
+                                    if (ns[i] == 16) {
+                                        std::string err;
+                                        img::write_png(opt.out + "/soft_embree_n16.png", int(W),
+                                                       int(H), f.rgb.data(), &err);
+                                    }
+                                }
+                                return std::vector<double>{f.render_ms};
+                            }});
+        }
+    // LMM over a small (h, kI) set: frame = light-mesh build + render, all threads.
+    std::vector<std::pair<float, float>> hk;
+    for (float h : opt.quick ? std::vector<float>{0.15f, 0.3f}
+                             : std::vector<float>{0.05f, 0.1f, 0.15f, 0.3f})
+        for (float ki : opt.quick ? std::vector<float>{1, 2} : std::vector<float>{1, 2, 3})
+            hk.push_back({h, ki});
+    std::vector<double> lmm_rmse(hk.size()), lmm_psnr(hk.size());
+    for (size_t i = 0; i < hk.size(); ++i) {
+        host::JobOptions lo = job(Method::lmm, Path::simd, all);
+        lo.h = hk[i].first, lo.ki = hk[i].second, lo.max_depth = 1;
+        cfgs.push_back({"soft lmm h=" + fmt("%.2f", double(lo.h)) + " kI=" + fmt("%.0f", double(lo.ki)),
+                        [&, lo, i]() {
+                            host::Prepared p;
+                            prepare_or_die(sd, lo, &p);
+                            host::Frame f;
+                            render_or_die(sd, p, lo, &f);
+                            const img::ImageError e =
+                                img::compare_images(f.rgb.data(), res->truth.data(), pixels);
+                            lmm_rmse[i] = e.rmse, lmm_psnr[i] = e.psnr_db;
+                            if (lo.h == 0.15f && lo.ki == 2.0f) {
+                                std::string err;
+                                img::write_png(opt.out + "/soft_lmm_h0.15_k2.png", int(W), int(H),
+                                               f.rgb.data(), &err);
+                            }
+                            const double build = p.mesh_init_ms + p.mesh_compute_ms;
+                            return std::vector<double>{build, f.render_ms, build + f.render_ms};
+                        }});
+    }
+    const auto med = measure("soft shadows fig1", cfgs, std::max(3, opt.reps - 2));
+    std::vector<SoftPoint> best;  // the faster Embree mode per N
+    for (size_t i = 0; i < ns.size(); ++i) {
+        const double e1 = med[2 * i][0], e16 = med[2 * i + 1][0];
+        best.push_back({ns[i], std::min(e1, e16), rmse[i]});
+        t.rows.push_back({std::to_string(ns[i]), std::to_string(all), fmt("%.1f", e1),
+                          fmt("%.1f", e16), fmt_u(srays[i]), fmt("%.5f", rmse[i]),
+                          fmt("%.2f", psnr[i])});
+    }
+    t.notes = {
+        "Ground truth: this Embree renderer with " + std::to_string(truth_n) +
+            " stratified samples per point and light (another seed). Direct light only (eye rays "
+            "+ shadow rays, max_depth = 1) in every image of this section, so pixels compare one "
+            "for one. Sampling: tests/bench/peers/embree_render.h (uniform in the cone the light "
+            "sphere subtends, n x n strata, N = n^2; V_R = mean of the product of T along each "
+            "sample ray; Omega and the n.l > 0 test from the centre). RMSE over all channels of "
+            "the linear image (SPEC 5). Both modes compute the same image; its error is listed "
+            "once."};
+
+    lmm_table->id = "soft_lmm";
+    lmm_table->title = "2b. LMM soft shadows vs the same truth, and Embree's time at equal error";
+    lmm_table->header = {"h", "kI", "build ms", "render ms", "frame ms", "RMSE vs truth",
+                         "PSNR dB", "Embree ms at equal RMSE", "where", "lmm / Embree speed",
+                         "target (>= 10)"};
+    double best_ratio = 0;
+    for (size_t i = 0; i < hk.size(); ++i) {
+        const auto& m = med[2 * ns.size() + i];
+        std::string where;
+        const double emb = time_at_error(best, lmm_rmse[i], &where);
+        const double ratio = emb / m[2];
+        if (ratio > best_ratio) {
+            best_ratio = ratio;
+            res->lmm_best_ms = m[2], res->lmm_best_rmse = lmm_rmse[i];
+        }
+        lmm_table->rows.push_back(
+            {fmt("%.2f", double(hk[i].first)), fmt("%.0f", double(hk[i].second)),
+             fmt("%.1f", m[0]), fmt("%.1f", m[1]), fmt("%.1f", m[2]), fmt("%.5f", lmm_rmse[i]),
+             fmt("%.2f", lmm_psnr[i]), fmt("%.1f", emb), where, fmt("%.2f", ratio),
+             ratio >= 10 ? "met" : "missed by " + fmt("%.1fx", 10 / ratio)});
+    }
+    ratios->push_back({"soft (best h,kI)", best_ratio});
+    lmm_table->notes = {
+        "LMM: lmm simd path, max_depth = 1, all threads; frame = light_mesh_init + "
+        "light_mesh_compute + render (grid build excluded, as on the Embree side the BVH "
+        "build). Embree ms at equal RMSE: the faster Embree mode per N, log time and log RMSE "
+        "interpolated linearly in log N between the two N whose errors bracket lmm's. lmm / "
+        "Embree speed = that time over lmm's frame time (> 1: lmm faster)."};
+    return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. POV-Ray with an area light.
+
+Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftResult& soft,
+                std::vector<Ratio>* ratios) {
+    Table t;
+    t.id = "povray";
+    t.title = "3. POV-Ray 3.7, fig1.nff " + std::to_string(W) + "x" + std::to_string(H) +
+              ", area_light 8x8 adaptive 1, jitter off, radius " + fmt("%.2g", R);
+    t.header = {"threads", "POV-Ray ms", "POV RMSE vs truth", "lmm frame ms (best h,kI)",
+                "lmm RMSE vs truth", "lmm / POV-Ray speed"};
+    const nff::NffScene nffs = load("fig1.nff", W, H);
+    const SceneDesc sd = nffs.desc();
+    PovOptions po;
+    po.light_radius = R;
+    po.max_trace_level = 1;
+    const std::string pov = opt.out + "/fig1_area.pov";
+    std::string err;
+    if (!write_pov(sd, po, pov, &err)) die(err);
+    const std::vector<int> threads = thread_counts();
+    std::vector<Config> cfgs;
+    for (int th : threads)
+        cfgs.push_back({"povray " + thread_label(th), [&, th]() {
+                            double ms = 0;
+                            std::string e;
+                            if (!run_povray(pov, opt.out + "/fig1_area_pov.ppm", int(W), int(H),
+                                            th, &ms, &e))
+                                die(e);
+                            return std::vector<double>{ms};
+                        }});
+    const auto med = measure("povray fig1", cfgs, std::max(3, opt.reps - 2));
+    int pw = 0, ph = 0;
+    std::vector<float> img_pov;
+    if (!read_ppm(opt.out + "/fig1_area_pov.ppm", &pw, &ph, &img_pov, &err)) die(err);
+    if (pw != int(W) || ph != int(H)) die("povray image has the wrong size");
+    img::write_png(opt.out + "/soft_pov.png", pw, ph, img_pov.data(), &err);
+    // POV's PPM is clamped to [0, 1]: compare with the truth clamped alike.
+    std::vector<float> truth = soft.truth;
+    for (float& v : truth) v = std::min(1.0f, std::max(0.0f, v));
+    const img::ImageError e = img::compare_images(img_pov.data(), truth.data(), size_t(W) * H);
+    for (size_t i = 0; i < threads.size(); ++i) {
+        const double ratio = med[i][0] / soft.lmm_best_ms;
+        t.rows.push_back({std::to_string(threads[i]), fmt("%.1f", med[i][0]),
+                          fmt("%.5f", e.rmse), fmt("%.1f", soft.lmm_best_ms),
+                          fmt("%.5f", soft.lmm_best_rmse), fmt("%.2f", ratio)});
+        ratios->push_back({"POV-Ray " + thread_label(threads[i]), ratio});
+    }
+    t.notes = {
+        "POV-Ray: scene generated from the NFF data (" + pov + "; mapping in "
+        "tests/bench/peers/pov_scene.h), max_trace_level 1 (direct light, like the truth), +A "
+        "off, 16-bit linear PPM. Time = wall clock of the povray process (parse, bounding and "
+        "render; POV-Ray cannot be timed otherwise). RMSE against the Embree truth clamped to "
+        "[0, 1]. The lmm column repeats table 2b's best (h, kI) by speed ratio; lmm's frame "
+        "time is from all threads. lmm / POV-Ray speed = POV ms / lmm ms (> 1: lmm faster)."};
+    return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void write_ratio_chart(const Options& opt, const std::vector<Ratio>& ratios, Table* t) {
+    t->id = "ratios";
+    t->title = "Summary: lmm speed / peer speed (> 1: lmm faster)";
+    t->header = {"comparison", "lmm / peer"};
+    const std::string dat = opt.out + "/ratios.dat";
+    FILE* f = std::fopen(dat.c_str(), "w");
+    if (!f) die("cannot write " + dat);
+    for (const Ratio& r : ratios) {
+        t->rows.push_back({r.label, fmt("%.2f", r.value)});
+        std::fprintf(f, "\"%s\" %.4f\n", r.label.c_str(), r.value);
+    }
+    std::fclose(f);
+    t->notes = {"Eye + shadow rows: lmm Mrays/s over the better Embree mode (table 1). Whitted: "
+                "best Embree frame ms over lmm ms. Soft: Embree ms at lmm's error over lmm's "
+                "frame ms (table 2b, best h, kI). POV-Ray: POV ms over lmm's frame ms. Chart: "
+                "ratios.png (tests/bench/plots/peers_ratios.gp)."};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    set_program_name("lmm-peers");
+    Options opt;
+    bool reps_given = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--help" || a == "-h") {
+            std::fputs(usage, stdout);
+            return 0;
+        } else if (a == "--quick") {
+            opt.quick = true;
+        } else if (a == "--reps") {
+            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &opt.reps)) {
+                std::fprintf(stderr, "lmm-peers: --reps needs a whole number in [1, 1000]\n");
+                return 2;
+            }
+            reps_given = true;
+            ++i;
+        } else if (a == "--out" || a == "--csv") {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "lmm-peers: %s needs a directory\n", a.c_str());
+                return 2;
+            }
+            opt.out = argv[++i];
+        } else {
+            std::fprintf(stderr, "lmm-peers: unknown argument '%s'\n%s", a.c_str(), usage);
+            return 2;
+        }
+    }
+    if (opt.quick && !reps_given) opt.reps = 3;
+    if (!ensure_dir(opt.out)) return 1;
+    print_machine("lmm-peers: lmm against Embree 3 and POV-Ray", opt.reps, opt.quick);
+    {
+        EmbreeScene probe;
+        const nff::NffScene s = load("fig1.nff");
+        build_or_die(s.desc(), &probe);
+        std::printf("Embree %s, native 16-wide packets: %s.\n\n", RTC_VERSION_STRING,
+                    probe.native_ray16 ? "yes" : "no");
+    }
+    std::vector<Ratio> ratios;
+    std::vector<Table> tables;
+    auto emit = [&](const Table& t) {
+        print_markdown(t);
+        write_csv(opt.out, t);
+    };
+    const std::vector<RayScene> scenes =
+        opt.quick ? std::vector<RayScene>{{"fig1.nff", 320, 240}, {"balls.nff", 256, 256}}
+                  : std::vector<RayScene>{{"fig1.nff", 640, 480},
+                                          {"fig5.nff", 640, 480},
+                                          {"balls.nff", 512, 512},
+                                          {"tetra.nff", 512, 512},
+                                          {"gears.nff", 512, 512}};
+    Table counts;
+    const Table rays = table_rays(opt, scenes, &ratios, &counts);
+    emit(rays);
+    emit(counts);
+    const uint32_t W = opt.quick ? 320 : 640, H = opt.quick ? 240 : 480;
+    emit(table_whitted(opt, W, H, &ratios));
+    const float R = 0.5f;
+    SoftResult soft;
+    Table lmm_soft;
+    const Table soft_t = table_soft(opt, W, H, R, opt.quick ? 256 : 1024, &ratios, &soft, &lmm_soft);
+    emit(soft_t);
+    emit(lmm_soft);
+    emit(table_pov(opt, W, H, R, soft, &ratios));
+    Table summary;
+    write_ratio_chart(opt, ratios, &summary);
+    emit(summary);
+    return 0;
+}
