@@ -84,6 +84,12 @@ if(LMM_BUILD_TESTS AND LMM_TEST_SRC)
         ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>")
 endif()
 
+# lmm-peers compares with Embree 3, an optional benchmark dependency: built only where found.
+find_package(embree 3 QUIET)
+if(NOT embree_FOUND)
+    list(REMOVE_ITEM LMM_BENCH_MAINS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/peers.cpp")
+endif()
+
 if(LMM_BENCH_MAINS)
     add_library(lmm_bench_common STATIC ${LMM_BENCH_COMMON})
     target_include_directories(lmm_bench_common PUBLIC
@@ -97,4 +103,9 @@ if(LMM_BENCH_MAINS)
         target_compile_options(lmm-${name} PRIVATE ${LMM_HOST_WARN})
         target_link_libraries(lmm-${name} PRIVATE lmm_bench_common)
     endforeach()
+    if(TARGET lmm-peers)
+        file(GLOB LMM_PEERS_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/peers/*.cpp")
+        target_sources(lmm-peers PRIVATE ${LMM_PEERS_SRC})
+        target_link_libraries(lmm-peers PRIVATE embree)
+    endif()
 endif()

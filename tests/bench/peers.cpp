@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,12 +30,14 @@ const char* usage =
     "usage: lmm-peers [--reps N] [--quick] [--out DIR]\n"
     "  --reps N   repetitions per configuration, median reported (default 5; 3 with --quick)\n"
     "  --quick    fewer scenes, smaller images, fewer samples: a check in under a minute\n"
-    "  --out DIR  CSV tables, images, .pov file and chart data (default out/bench/lmm-peers)\n";
+    "  --out DIR  CSV tables, images, .pov file and chart data (default out/bench/lmm-peers)\n"
+    "  --scene F  only table 1, on demo/scenes/F at its own resolution (for a profile)\n";
 
 struct Options {
     int reps = 5;
     bool quick = false;
     std::string out = "out/bench/lmm-peers";
+    std::string scene;  // --scene: only table 1 on this scene (for profiling)
 };
 
 std::string thread_label(int t) { return std::to_string(t) + "t"; }
@@ -53,6 +57,7 @@ void build_or_die(const SceneDesc& scene, EmbreeScene* es) {
 struct Ratio {
     std::string label;
     double value;
+    int group;  // 1 Embree rays/s, 2 Whitted frame, 3 soft shadows, 4 POV-Ray (chart colours)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -76,99 +81,130 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
     counts_table->title = "1b. Ray counts of the same work (eye + shadow rays, 1 thread)";
     counts_table->header = {"scene", "eye rays", "lmm eye hits", "Embree eye hits",
                             "hits diff %", "lmm shadow rays", "Embree shadow rays",
-                            "shadow diff %", "image RMSE lmm vs Embree"};
+                            "shadow diff %", "image RMSE lmm vs Embree 1-ray",
+                            "image RMSE lmm vs Embree 16-packet (last sphere mode)"};
     const std::vector<int> threads = thread_counts();
+    // Embree variants: trace mode x sphere mode (user-geometry spheres only where there are
+    // spheres); each table cell shows the faster sphere mode.
+    struct Variant {
+        TraceMode trace;
+        SphereMode spheres;
+    };
     for (const RayScene& rs : scenes) {
         nff::NffScene full = load(rs.file, rs.w, rs.h);
         nff::NffScene dark = full;
         dark.lights.clear();  // eye rays only: no light, so no shadow ray
-        EmbreeScene es_full, es_dark;
-        const SceneDesc sd_full = full.desc(), sd_dark = dark.desc();
-        build_or_die(sd_full, &es_full);
-        build_or_die(sd_dark, &es_dark);
-        host::Prepared prep_full, prep_dark;
-        prepare_or_die(sd_full, job(Method::rrta, Path::simd, 1), &prep_full);
-        prepare_or_die(sd_dark, job(Method::rrta, Path::simd, 1), &prep_dark);
-        struct Cell {
-            uint64_t rays = 0;
-        };
-        // [workload][threads][renderer]
-        std::vector<uint64_t> rays(2 * threads.size() * 3, 0);
+        const SceneDesc sd[2] = {dark.desc(), full.desc()};
+        std::vector<Variant> variants;
+        const std::vector<SphereMode> smodes =
+            full.spheres.empty() ? std::vector<SphereMode>{SphereMode::builtin}
+                                 : std::vector<SphereMode>{SphereMode::builtin, SphereMode::user};
+        for (TraceMode tm : {TraceMode::single, TraceMode::packet16})
+            for (SphereMode sm : smodes) variants.push_back({tm, sm});
+        // es[workload][sphere mode]
+        std::vector<std::unique_ptr<EmbreeScene>> es(4);
+        for (int w = 0; w < 2; ++w)
+            for (size_t m = 0; m < smodes.size(); ++m) {
+                es[size_t(w) * 2 + m] = std::make_unique<EmbreeScene>();
+                std::string error;
+                if (!es[size_t(w) * 2 + m]->build(sd[w], &error, smodes[m]))
+                    die("embree: " + error);
+            }
+        host::Prepared prep[2];
+        prepare_or_die(sd[0], job(Method::rrta, Path::simd, 1), &prep[0]);
+        prepare_or_die(sd[1], job(Method::rrta, Path::simd, 1), &prep[1]);
+        const size_t per = 1 + variants.size();  // configs per (workload, threads)
+        std::vector<uint64_t> rays(2 * threads.size() * per, 0);
         std::vector<Config> cfgs;
         host::Frame lmm_img;
-        EmbreeFrame emb_img;
-        for (int w = 0; w < 2; ++w) {
-            const SceneDesc* sd = w == 0 ? &sd_dark : &sd_full;
-            const host::Prepared* prep = w == 0 ? &prep_dark : &prep_full;
-            const EmbreeScene* es = w == 0 ? &es_dark : &es_full;
+        EmbreeFrame emb_img, emb_img_last;
+        for (int w = 0; w < 2; ++w)
             for (size_t ti = 0; ti < threads.size(); ++ti) {
-                const size_t base = (size_t(w) * threads.size() + ti) * 3;
+                const size_t base = (size_t(w) * threads.size() + ti) * per;
+                const SceneDesc* scene = &sd[w];
                 host::JobOptions lo = job(Method::rrta, Path::simd, threads[ti]);
                 lo.max_depth = 1;
                 const bool keep = w == 1 && ti == 0;
-                cfgs.push_back({std::string(w ? "eye+shadow" : "eye") + " lmm " +
-                                    thread_label(threads[ti]),
-                                [sd, prep, lo, r = &rays[base], keep, &lmm_img]() {
+                const std::string what = std::string(w ? "eye+shadow" : "eye");
+                cfgs.push_back({what + " lmm " + thread_label(threads[ti]),
+                                [scene, p = &prep[w], lo, r = &rays[base], keep, &lmm_img]() {
                                     host::Frame f;
-                                    render_or_die(*sd, *prep, lo, &f);
+                                    render_or_die(*scene, *p, lo, &f);
                                     *r = f.stats.eye_rays + f.stats.shadow_rays;
                                     if (keep) lmm_img = f;
                                     return std::vector<double>{f.render_ms};
                                 }});
-                for (int m = 0; m < 2; ++m) {
+                for (size_t v = 0; v < variants.size(); ++v) {
                     EmbreeRenderOptions eo;
-                    eo.mode = m == 0 ? TraceMode::single : TraceMode::packet16;
+                    eo.mode = variants[v].trace;
                     eo.threads = threads[ti];
                     eo.max_depth = 1;
-                    const bool keep_e = keep && m == 0;
-                    cfgs.push_back({std::string(w ? "eye+shadow" : "eye") + " embree " +
-                                        (m == 0 ? "1-ray " : "16-pkt ") +
-                                        thread_label(threads[ti]),
-                                    [es, sd, eo, r = &rays[base + 1 + size_t(m)], keep_e,
-                                     &emb_img]() {
-                                        EmbreeFrame f;
-                                        embree_render(*es, *sd, eo, &f);
-                                        *r = f.counts.eye_rays + f.counts.shadow_rays;
-                                        if (keep_e) emb_img = std::move(f);
-                                        return std::vector<double>{f.render_ms};
-                                    }});
+                    const size_t m = variants[v].spheres == SphereMode::builtin ? 0 : 1;
+                    const EmbreeScene* e = es[size_t(w) * 2 + m].get();
+                    EmbreeFrame* keep_e =
+                        !keep ? nullptr
+                              : v == 0 ? &emb_img
+                                       : v + 1 == variants.size() ? &emb_img_last : nullptr;
+                    cfgs.push_back(
+                        {what + " embree " + (eo.mode == TraceMode::single ? "1-ray" : "16-pkt") +
+                             (m ? " user-sph " : " ") + thread_label(threads[ti]),
+                         [e, scene, eo, r = &rays[base + 1 + v], keep_e]() {
+                             EmbreeFrame f;
+                             embree_render(*e, *scene, eo, &f);
+                             *r = f.counts.eye_rays + f.counts.shadow_rays;
+                             if (keep_e) *keep_e = f;
+                             return std::vector<double>{f.render_ms};
+                         }});
                 }
             }
-        }
         const auto med = measure(std::string("rays ") + rs.file + " " + size_str(full), cfgs,
                                  opt.reps);
         for (int w = 0; w < 2; ++w)
             for (size_t ti = 0; ti < threads.size(); ++ti) {
-                const size_t base = (size_t(w) * threads.size() + ti) * 3;
-                const double ms[3] = {med[base][0], med[base + 1][0], med[base + 2][0]};
-                double mr[3];
-                for (int k = 0; k < 3; ++k) mr[k] = mrays(rays[base + size_t(k)], ms[k]);
-                const double best = std::max(mr[1], mr[2]);
-                const double ratio = mr[0] / best;
+                const size_t base = (size_t(w) * threads.size() + ti) * per;
+                const double lmm_ms = med[base][0];
+                const double lmm_mr = mrays(rays[base], lmm_ms);
+                // The faster sphere mode of each trace mode.
+                double ms[2] = {INFINITY, INFINITY}, mr[2] = {0, 0};
+                std::string how[2];
+                for (size_t v = 0; v < variants.size(); ++v) {
+                    const int k = variants[v].trace == TraceMode::single ? 0 : 1;
+                    const double m = med[base + 1 + v][0];
+                    if (m < ms[k]) {
+                        ms[k] = m, mr[k] = mrays(rays[base + 1 + v], m);
+                        how[k] = smodes.size() < 2 ? ""
+                                 : variants[v].spheres == SphereMode::user ? " (user sph.)"
+                                                                           : " (builtin sph.)";
+                    }
+                }
+                const double ratio = lmm_mr / std::max(mr[0], mr[1]);
                 std::string target;
                 if (w == 1)
                     target = ratio >= 1 ? "met (" + fmt("%.2f", ratio) + ")"
                                         : "missed: lmm " + fmt("%.2fx", 1 / ratio) + " slower";
                 t.rows.push_back({rs.file, size_str(full), w ? "eye + shadow" : "eye",
-                                  std::to_string(threads[ti]), fmt("%.1f", ms[0]),
-                                  fmt("%.1f", ms[1]), fmt("%.1f", ms[2]), fmt("%.2f", mr[0]),
-                                  fmt("%.2f", mr[1]), fmt("%.2f", mr[2]),
-                                  fmt("%.2f", mr[0] / mr[1]), fmt("%.2f", mr[0] / mr[2]),
+                                  std::to_string(threads[ti]), fmt("%.1f", lmm_ms),
+                                  fmt("%.1f", ms[0]) + how[0], fmt("%.1f", ms[1]) + how[1],
+                                  fmt("%.2f", lmm_mr), fmt("%.2f", mr[0]), fmt("%.2f", mr[1]),
+                                  fmt("%.2f", lmm_mr / mr[0]), fmt("%.2f", lmm_mr / mr[1]),
                                   target});
                 if (w == 1)
                     ratios->push_back({std::string(rs.file).substr(0, std::strlen(rs.file) - 4) +
                                            " " + thread_label(threads[ti]),
-                                       ratio});
+                                       ratio, 1});
             }
         const RayStats& ls = lmm_img.stats;
         const EmbreeCounts& ec = emb_img.counts;
-        const img::ImageError e = img::compare_images(lmm_img.rgb.data(), emb_img.rgb.data(),
-                                                      size_t(full.camera.width) * full.camera.height);
+        const size_t pixels = size_t(full.camera.width) * full.camera.height;
+        const img::ImageError e =
+            img::compare_images(lmm_img.rgb.data(), emb_img.rgb.data(), pixels);
+        const img::ImageError e_last =
+            img::compare_images(lmm_img.rgb.data(), emb_img_last.rgb.data(), pixels);
         counts_table->rows.push_back(
             {rs.file, fmt_u(ls.eye_rays), fmt_u(ls.eye_hit_rays), fmt_u(ec.eye_hit_rays),
              fmt("%.3f", rel_diff_pct(ec.eye_hit_rays, ls.eye_hit_rays)), fmt_u(ls.shadow_rays),
              fmt_u(ec.shadow_rays), fmt("%.3f", rel_diff_pct(ec.shadow_rays, ls.shadow_rays)),
-             fmt("%.2e", e.rmse)});
+             fmt("%.2e", e.rmse), fmt("%.2e", e_last.rmse)});
     }
     t.notes = {
         "Work: one ray through each pixel centre (eye rays) and, for eye + shadow, one shadow ray "
@@ -179,9 +215,10 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
         "time (acceleration-structure build excluded on both sides: lmm grid, Embree BVH).",
         "Embree 1-ray: rtcIntersect1/rtcOccluded1 pixel by pixel; 16-packet: rtcIntersect16 over "
         "4x4 pixel tiles, then one rtcOccluded16 per light over the tile's shadow rays (coherent "
-        "context flag). Threads: the same row-chunk pool (host::parallel_chunks, 4 rows) for "
-        "both. Shadow rays through transmitting surfaces: Embree occlusion filter multiplying "
-        "T (see docs/bench/peers.md).",
+        "context flag). Scenes with spheres are run with Embree's built-in sphere primitive and "
+        "with user-geometry spheres; each cell shows the faster. Threads: the same row-chunk "
+        "pool (host::parallel_chunks, 4 rows) for both. Shadow rays through transmitting "
+        "surfaces: occlusion filter (or user callback) multiplying T (docs/bench/peers.md).",
         "Ratios: lmm Mrays/s over Embree Mrays/s (> 1: lmm faster). Target: lmm >= the better "
         "Embree mode on eye + shadow rays, same threads."};
     return t;
@@ -237,7 +274,7 @@ Table table_whitted(const Options& opt, uint32_t W, uint32_t H, std::vector<Rati
         t.rows.push_back({std::to_string(threads[ti]), fmt("%.1f", l), fmt("%.1f", e1),
                           fmt("%.1f", e16), fmt_u(rays[ti * 3]), fmt_u(rays[ti * 3 + 2]),
                           fmt("%.2f", ratio)});
-        ratios->push_back({"Whitted " + thread_label(threads[ti]), ratio});
+        ratios->push_back({"Whitted fig1 " + thread_label(threads[ti]), ratio, 2});
     }
     t.notes = {
         "Whitted per SPEC 2: reflection on Ks > 0 or T > 0, refraction on T > 0, depth 5, rays "
@@ -409,7 +446,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
              fmt("%.2f", lmm_psnr[i]), fmt("%.1f", emb), where, fmt("%.2f", ratio),
              ratio >= 10 ? "met" : "missed by " + fmt("%.1fx", 10 / ratio)});
     }
-    ratios->push_back({"soft (best h,kI)", best_ratio});
+    ratios->push_back({"soft vs Embree", best_ratio, 3});
     lmm_table->notes = {
         "LMM: lmm simd path, max_depth = 1, all threads; frame = light_mesh_init + "
         "light_mesh_compute + render (grid build excluded, as on the Embree side the BVH "
@@ -423,60 +460,100 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
 // 3. POV-Ray with an area light.
 
 Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftResult& soft,
-                std::vector<Ratio>* ratios) {
+                 std::vector<Ratio>* ratios) {
     Table t;
     t.id = "povray";
-    t.title = "3. POV-Ray 3.7, fig1.nff " + std::to_string(W) + "x" + std::to_string(H) +
-              ", area_light 8x8 adaptive 1, jitter off, radius " + fmt("%.2g", R);
-    t.header = {"threads", "POV-Ray ms", "POV RMSE vs truth", "lmm frame ms (best h,kI)",
-                "lmm RMSE vs truth", "lmm / POV-Ray speed"};
+    t.title = "3. POV-Ray 3.7 area_light (adaptive 1, no jitter) vs LMM, fig1.nff " +
+              std::to_string(W) + "x" + std::to_string(H) + ", light radius " + fmt("%.2g", R);
+    t.header = {"area_light grid", "threads", "POV-Ray ms", "POV RMSE vs truth",
+                "lmm frame ms (best h,kI)", "lmm RMSE vs truth", "lmm / POV-Ray speed"};
     const nff::NffScene nffs = load("fig1.nff", W, H);
     const SceneDesc sd = nffs.desc();
-    PovOptions po;
-    po.light_radius = R;
-    po.max_trace_level = 1;
-    const std::string pov = opt.out + "/fig1_area.pov";
+    const int all = thread_counts().back();
+    struct Run {
+        int grid, threads;
+    };
+    // The setting (8x8) on 1 and all threads; smaller grids (less time, more error) on
+    // all threads for POV's own error-vs-time curve.
+    std::vector<Run> runs;
+    for (int th : thread_counts()) runs.push_back({8, th});
+    for (int g : {2, 4}) runs.push_back({g, all});
+    std::vector<std::string> pov(runs.size()), ppm(runs.size());
     std::string err;
-    if (!write_pov(sd, po, pov, &err)) die(err);
-    const std::vector<int> threads = thread_counts();
+    for (size_t i = 0; i < runs.size(); ++i) {
+        PovOptions po;
+        po.light_radius = R;
+        po.area_grid = runs[i].grid;
+        po.max_trace_level = 1;
+        pov[i] = opt.out + "/fig1_area" + std::to_string(runs[i].grid) + ".pov";
+        ppm[i] = opt.out + "/fig1_area" + std::to_string(runs[i].grid) + "_pov.ppm";
+        if (!write_pov(sd, po, pov[i], &err)) die(err);
+    }
     std::vector<Config> cfgs;
-    for (int th : threads)
-        cfgs.push_back({"povray " + thread_label(th), [&, th]() {
+    for (size_t i = 0; i < runs.size(); ++i)
+        cfgs.push_back({"povray " + std::to_string(runs[i].grid) + "x" +
+                            std::to_string(runs[i].grid) + " " + thread_label(runs[i].threads),
+                        [&, i]() {
                             double ms = 0;
                             std::string e;
-                            if (!run_povray(pov, opt.out + "/fig1_area_pov.ppm", int(W), int(H),
-                                            th, &ms, &e))
+                            if (!run_povray(pov[i], ppm[i], int(W), int(H), runs[i].threads, &ms,
+                                            &e))
                                 die(e);
                             return std::vector<double>{ms};
                         }});
     const auto med = measure("povray fig1", cfgs, std::max(3, opt.reps - 2));
-    int pw = 0, ph = 0;
-    std::vector<float> img_pov;
-    if (!read_ppm(opt.out + "/fig1_area_pov.ppm", &pw, &ph, &img_pov, &err)) die(err);
-    if (pw != int(W) || ph != int(H)) die("povray image has the wrong size");
-    img::write_png(opt.out + "/soft_pov.png", pw, ph, img_pov.data(), &err);
     // POV's PPM is clamped to [0, 1]: compare with the truth clamped alike.
     std::vector<float> truth = soft.truth;
     for (float& v : truth) v = std::min(1.0f, std::max(0.0f, v));
-    const img::ImageError e = img::compare_images(img_pov.data(), truth.data(), size_t(W) * H);
-    for (size_t i = 0; i < threads.size(); ++i) {
+    std::vector<SoftPoint> curve;  // all threads, by grid
+    for (size_t i = 0; i < runs.size(); ++i) {
+        int pw = 0, ph = 0;
+        std::vector<float> img_pov;
+        if (!read_ppm(ppm[i], &pw, &ph, &img_pov, &err)) die(err);
+        if (pw != int(W) || ph != int(H)) die("povray image has the wrong size");
+        if (runs[i].grid == 8)
+            img::write_png(opt.out + "/soft_pov.png", pw, ph, img_pov.data(), &err);
+        const img::ImageError e = img::compare_images(img_pov.data(), truth.data(), size_t(W) * H);
         const double ratio = med[i][0] / soft.lmm_best_ms;
-        t.rows.push_back({std::to_string(threads[i]), fmt("%.1f", med[i][0]),
+        t.rows.push_back({std::to_string(runs[i].grid) + "x" + std::to_string(runs[i].grid),
+                          std::to_string(runs[i].threads), fmt("%.1f", med[i][0]),
                           fmt("%.5f", e.rmse), fmt("%.1f", soft.lmm_best_ms),
                           fmt("%.5f", soft.lmm_best_rmse), fmt("%.2f", ratio)});
-        ratios->push_back({"POV-Ray " + thread_label(threads[i]), ratio});
+        if (runs[i].grid == 8)
+            ratios->push_back({"soft vs POV 8x8 " + thread_label(runs[i].threads), ratio, 4});
+        if (runs[i].threads == all) curve.push_back({runs[i].grid * runs[i].grid, med[i][0], e.rmse});
     }
+    std::sort(curve.begin(), curve.end(), [](const SoftPoint& a, const SoftPoint& b) { return a.n < b.n; });
+    std::string where;
+    const double at = time_at_error(curve, soft.lmm_best_rmse, &where);
+    t.rows.push_back({"at lmm's RMSE", std::to_string(all), fmt("%.1f", at),
+                      fmt("%.5f", soft.lmm_best_rmse) + " (" + where + ")",
+                      fmt("%.1f", soft.lmm_best_ms), fmt("%.5f", soft.lmm_best_rmse),
+                      fmt("%.2f", at / soft.lmm_best_ms)});
+    ratios->push_back({"soft vs POV equal error", at / soft.lmm_best_ms, 4});
     t.notes = {
-        "POV-Ray: scene generated from the NFF data (" + pov + "; mapping in "
-        "tests/bench/peers/pov_scene.h), max_trace_level 1 (direct light, like the truth), +A "
-        "off, 16-bit linear PPM. Time = wall clock of the povray process (parse, bounding and "
-        "render; POV-Ray cannot be timed otherwise). RMSE against the Embree truth clamped to "
-        "[0, 1]. The lmm column repeats table 2b's best (h, kI) by speed ratio; lmm's frame "
-        "time is from all threads. lmm / POV-Ray speed = POV ms / lmm ms (> 1: lmm faster)."};
+        "POV-Ray: scene generated from the NFF data (" + opt.out + "/fig1_area*.pov; mapping "
+        "in tests/bench/peers/pov_scene.h), max_trace_level 1 (direct light, like the truth), "
+        "+A off, 16-bit linear PPM. Time = wall clock of the povray process (parse, bounding "
+        "and render; POV-Ray cannot be timed otherwise). RMSE against the Embree truth clamped "
+        "to [0, 1]. 'at lmm's RMSE': POV time interpolated over the grids as in table 2b "
+        "(N = grid^2; adaptive sampling shoots fewer rays where the grid corners agree). lmm: "
+        "table 2b's best (h, kI) by speed ratio, all threads. lmm / POV-Ray speed = POV ms / "
+        "lmm ms (> 1: lmm faster)."};
     return t;
 }
 
 // ---------------------------------------------------------------------------------------------
+
+/// Draws tests/bench/plots/<script> into opt.out (gnuplot from Debian's gnuplot-nox).
+void plot(const Options& opt, const char* script) {
+    const char* src = std::getenv("LMM_SOURCE_DIR");
+    const std::string gp = std::string(src && *src ? src : ".") + "/tests/bench/plots/" + script;
+    const std::string cmd = "gnuplot -e \"dir='" + opt.out + "'\" '" + gp + "'";
+    if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "lmm-peers: chart not drawn (%s failed; is gnuplot installed?)\n",
+                     cmd.c_str());
+}
 
 void write_ratio_chart(const Options& opt, const std::vector<Ratio>& ratios, Table* t) {
     t->id = "ratios";
@@ -487,7 +564,7 @@ void write_ratio_chart(const Options& opt, const std::vector<Ratio>& ratios, Tab
     if (!f) die("cannot write " + dat);
     for (const Ratio& r : ratios) {
         t->rows.push_back({r.label, fmt("%.2f", r.value)});
-        std::fprintf(f, "\"%s\" %.4f\n", r.label.c_str(), r.value);
+        std::fprintf(f, "\"%s\" %.4f %d\n", r.label.c_str(), r.value, r.group);
     }
     std::fclose(f);
     t->notes = {"Eye + shadow rows: lmm Mrays/s over the better Embree mode (table 1). Whitted: "
@@ -516,6 +593,12 @@ int main(int argc, char** argv) {
             }
             reps_given = true;
             ++i;
+        } else if (a == "--scene") {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "lmm-peers: --scene needs a file name\n");
+                return 2;
+            }
+            opt.scene = argv[++i];
         } else if (a == "--out" || a == "--csv") {
             if (i + 1 >= argc) {
                 std::fprintf(stderr, "lmm-peers: %s needs a directory\n", a.c_str());
@@ -551,6 +634,13 @@ int main(int argc, char** argv) {
                                           {"tetra.nff", 512, 512},
                                           {"gears.nff", 512, 512}};
     Table counts;
+    if (!opt.scene.empty()) {
+        const nff::NffScene s = load(opt.scene);
+        emit(table_rays(opt, {{opt.scene.c_str(), s.camera.width, s.camera.height}}, &ratios,
+                        &counts));
+        emit(counts);
+        return 0;
+    }
     const Table rays = table_rays(opt, scenes, &ratios, &counts);
     emit(rays);
     emit(counts);
@@ -566,5 +656,7 @@ int main(int argc, char** argv) {
     Table summary;
     write_ratio_chart(opt, ratios, &summary);
     emit(summary);
+    plot(opt, "peers_ratios.gp");
+    plot(opt, "peers_soft.gp");
     return 0;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include <glm/glm.hpp>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include "render_job.h"
 
@@ -379,6 +381,9 @@ void embree_render(const EmbreeScene& es, const SceneDesc& sc, const EmbreeRende
     const auto t0 = std::chrono::steady_clock::now();
     // Chunks of 4 rows, as lmm's render job (one row of 4x4 tiles in packet mode).
     host::parallel_chunks(H, 4, threads, [&](uint32_t y0, uint32_t y1, int id) {
+        // Embree's documented setting for its render threads: denormals flushed to zero.
+        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
         Tracer tr{es, sc, o, counts[size_t(id)], strata};
         float* rgb = out->rgb.data() + size_t(y0) * W * 3;
         if (o.mode == TraceMode::packet16) {

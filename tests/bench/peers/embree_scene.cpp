@@ -25,6 +25,78 @@ void transmit_filter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+// User-geometry spheres: roots of |o + t d - c| = r (d of any length), as lmm solves them
+// (the discriminant as r^2 - |oc - b d|^2, no cancellation for distant spheres).
+bool sphere_roots(const SphereRec& q, const glm::vec3& o, const glm::vec3& d, float* t0,
+                  float* t1) {
+    const float dd = glm::dot(d, d);
+    const glm::vec3 oc = o - q.centre;
+    const float b = glm::dot(oc, d) / dd;
+    const glm::vec3 v = oc - d * b;
+    const float disc = (q.radius * q.radius - glm::dot(v, v)) / dd;
+    if (disc < 0) return false;
+    const float sq = std::sqrt(disc);
+    *t0 = -b - sq, *t1 = -b + sq;
+    return true;
+}
+
+void sphere_bounds(const RTCBoundsFunctionArguments* args) {
+    const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+    const SphereRec& q = info->spheres[args->primID];
+    RTCBounds* b = args->bounds_o;
+    b->lower_x = q.centre.x - q.radius, b->lower_y = q.centre.y - q.radius;
+    b->lower_z = q.centre.z - q.radius;
+    b->upper_x = q.centre.x + q.radius, b->upper_y = q.centre.y + q.radius;
+    b->upper_z = q.centre.z + q.radius;
+}
+
+void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
+    const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+    const SphereRec& q = info->spheres[args->primID];
+    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+    RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
+                          RTCRayN_org_z(ray, N, i));
+        const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
+                          RTCRayN_dir_z(ray, N, i));
+        float t0, t1;
+        if (!sphere_roots(q, o, d, &t0, &t1)) continue;
+        const float lo = RTCRayN_tnear(ray, N, i), hi = RTCRayN_tfar(ray, N, i);
+        const float t = t0 > lo && t0 < hi ? t0 : (t1 > lo && t1 < hi ? t1 : -1.0f);
+        if (t < 0) continue;
+        const glm::vec3 n = o + d * t - q.centre;
+        RTCRayN_tfar(ray, N, i) = t;
+        RTCHitN_Ng_x(hit, N, i) = n.x, RTCHitN_Ng_y(hit, N, i) = n.y;
+        RTCHitN_Ng_z(hit, N, i) = n.z;
+        RTCHitN_u(hit, N, i) = 0, RTCHitN_v(hit, N, i) = 0;
+        RTCHitN_primID(hit, N, i) = args->primID;
+        RTCHitN_geomID(hit, N, i) = args->geomID;
+        RTCHitN_instID(hit, N, i, 0) = args->context->instID[0];
+    }
+}
+
+void sphere_occluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
+    const SphereRec& q = info->spheres[args->primID];
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
+        if (args->valid[i] != -1) continue;
+        RTCRayN* ray = args->ray;
+        const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
+                          RTCRayN_org_z(ray, N, i));
+        const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
+                          RTCRayN_dir_z(ray, N, i));
+        float t0, t1;
+        if (!sphere_roots(q, o, d, &t0, &t1)) continue;
+        const float lo = RTCRayN_tnear(ray, N, i), hi = RTCRayN_tfar(ray, N, i);
+        if ((t0 > lo && t0 < hi) || (t1 > lo && t1 < hi))
+            RTCRayN_tfar(ray, N, i) = -INFINITY;  // opaque: occluded
+    }
+}
+
 glm::dvec3 newell(const std::vector<glm::dvec3>& v) {
     glm::dvec3 n(0);
     for (size_t i = 0; i < v.size(); ++i) {
@@ -93,7 +165,7 @@ EmbreeScene::~EmbreeScene() {
     if (device) rtcReleaseDevice(device);
 }
 
-bool EmbreeScene::build(const SceneDesc& s, std::string* error) {
+bool EmbreeScene::build(const SceneDesc& s, std::string* error, SphereMode sphere_mode) {
     spheres.clear(), triangles.clear(), geoms.clear();
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     auto grow = [&](const glm::dvec3& p, double r) {
@@ -181,7 +253,21 @@ bool EmbreeScene::build(const SceneDesc& s, std::string* error) {
         GeomInfo& info = geoms[id];
         const size_t n = info.index.size();
         RTCGeometry g;
-        if (info.kind == GeomKind::spheres) {
+        // Transmitting spheres stay built-in in both modes: as user geometry, the occluded
+        // callback multiplied T into some 16-wide shadow rays more often than they cross the
+        // sphere (fig5: 2403 wrong pixels in packet mode; single rays were right), so Embree
+        // may call it more than once per ray and primitive.
+        const bool user = info.kind == GeomKind::spheres && sphere_mode == SphereMode::user &&
+                          !info.transmits;
+        if (user) {
+            for (size_t k = 0; k < n; ++k) info.spheres.push_back(spheres[info.index[k]]);
+            g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+            rtcSetGeometryUserPrimitiveCount(g, unsigned(n));
+            rtcSetGeometryUserData(g, &info);
+            rtcSetGeometryBoundsFunction(g, sphere_bounds, &info);
+            rtcSetGeometryIntersectFunction(g, sphere_intersect);
+            rtcSetGeometryOccludedFunction(g, sphere_occluded);
+        } else if (info.kind == GeomKind::spheres) {
             g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
             auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
                 g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), n));

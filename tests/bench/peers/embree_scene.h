@@ -1,9 +1,12 @@
 // An Embree 3 copy of an lmm scene, for the peer benchmark only (the library never sees Embree).
 //
 // Conversion (the same geometry lmm renders, up to float rounding):
-// - spheres: Embree's analytic sphere primitive (RTC_GEOMETRY_TYPE_SPHERE_POINT, exact
-//   ray-sphere roots; an occlusion filter sees the entry and the exit hit, so a shadow ray
-//   through a semitransparent sphere picks up T twice, as SPEC 2 says);
+// - spheres, either of two ways (SphereMode; the benchmark reports the faster):
+//   builtin: Embree's analytic sphere primitive (RTC_GEOMETRY_TYPE_SPHERE_POINT; the occlusion
+//   filter sees the entry and the exit hit, so a shadow ray through a semitransparent sphere
+//   picks up T twice, as SPEC 2 says);
+//   user: opaque spheres as user geometry with an exact ray-sphere test (lmm's formula) and a
+//   bounds callback for the BVH; transmitting spheres stay built-in (see embree_scene.cpp);
 // - triangles: as they are, with their vertex normals for smooth shading;
 // - polygons: ear clipping in the polygon's plane (exact for the concave SPD gear faces), every
 //   triangle wound like the polygon so that its normal is the polygon's Newell normal;
@@ -46,7 +49,10 @@ struct GeomInfo {
     bool transmits = false;
     std::vector<uint32_t> index;
     std::vector<float> t;
+    std::vector<SphereRec> spheres;  // user-geometry spheres, by primID
 };
+
+enum class SphereMode { builtin, user };
 
 /// Intersection context of every rtcOccluded call: the occlusion filter of transmitting
 /// geometries multiplies transmittance[ray.id] by T (ray.id = the ray's lane or sample slot).
@@ -63,7 +69,8 @@ public:
     ~EmbreeScene();
 
     /// Converts and commits the scene (BVH build time in build_ms). false + *error.
-    bool build(const SceneDesc& scene, std::string* error);
+    bool build(const SceneDesc& scene, std::string* error,
+               SphereMode sphere_mode = SphereMode::builtin);
 
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
