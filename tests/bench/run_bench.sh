@@ -19,8 +19,13 @@ run() {  # run NAME ARGS...: one program, its Markdown on stdout and in OUT/NAME
 }
 
 run lmm-bench --csv "$out/lmm-bench" "$@"
-
 sections=(lmm-bench)
+# Peers (Embree 3, POV-Ray): built only where Embree is installed.
+if [ -x "$build/lmm-peers" ]; then
+    run lmm-peers --out "$out/lmm-peers" "$@"
+    sections+=(lmm-peers)
+fi
+
 {
     for s in "${sections[@]}"; do cat "$out/$s.md"; echo; done
 } >"$out/summary.md"
