@@ -465,8 +465,9 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
     t.id = "povray";
     t.title = "3. POV-Ray 3.7 area_light (adaptive 1, no jitter) vs LMM, fig1.nff " +
               std::to_string(W) + "x" + std::to_string(H) + ", light radius " + fmt("%.2g", R);
-    t.header = {"area_light grid", "threads", "POV-Ray ms", "POV RMSE vs truth",
-                "lmm frame ms (best h,kI)", "lmm RMSE vs truth", "lmm / POV-Ray speed"};
+    t.header = {"area_light grid", "threads", "POV-Ray wall ms", "POV-Ray own ms",
+                "POV RMSE vs truth", "lmm frame ms (best h,kI)", "lmm RMSE vs truth",
+                "lmm / POV-Ray speed (own ms)"};
     const nff::NffScene nffs = load("fig1.nff", W, H);
     const SceneDesc sd = nffs.desc();
     const int all = thread_counts().back();
@@ -494,12 +495,12 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
         cfgs.push_back({"povray " + std::to_string(runs[i].grid) + "x" +
                             std::to_string(runs[i].grid) + " " + thread_label(runs[i].threads),
                         [&, i]() {
-                            double ms = 0;
+                            double wall = 0, own = 0;
                             std::string e;
-                            if (!run_povray(pov[i], ppm[i], int(W), int(H), runs[i].threads, &ms,
-                                            &e))
+                            if (!run_povray(pov[i], ppm[i], int(W), int(H), runs[i].threads,
+                                            &wall, &own, &e))
                                 die(e);
-                            return std::vector<double>{ms};
+                            return std::vector<double>{wall, own};
                         }});
     const auto med = measure("povray fig1", cfgs, std::max(3, opt.reps - 2));
     // POV's PPM is clamped to [0, 1]: compare with the truth clamped alike.
@@ -514,19 +515,21 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
         if (runs[i].grid == 8)
             img::write_png(opt.out + "/soft_pov.png", pw, ph, img_pov.data(), &err);
         const img::ImageError e = img::compare_images(img_pov.data(), truth.data(), size_t(W) * H);
-        const double ratio = med[i][0] / soft.lmm_best_ms;
+        const double ratio = med[i][1] / soft.lmm_best_ms;
         t.rows.push_back({std::to_string(runs[i].grid) + "x" + std::to_string(runs[i].grid),
                           std::to_string(runs[i].threads), fmt("%.1f", med[i][0]),
-                          fmt("%.5f", e.rmse), fmt("%.1f", soft.lmm_best_ms),
+                          fmt("%.1f", med[i][1]), fmt("%.5f", e.rmse),
+                          fmt("%.1f", soft.lmm_best_ms),
                           fmt("%.5f", soft.lmm_best_rmse), fmt("%.2f", ratio)});
         if (runs[i].grid == 8)
             ratios->push_back({"soft vs POV 8x8 " + thread_label(runs[i].threads), ratio, 4});
-        if (runs[i].threads == all) curve.push_back({runs[i].grid * runs[i].grid, med[i][0], e.rmse});
+        if (runs[i].threads == all)
+            curve.push_back({runs[i].grid * runs[i].grid, med[i][1], e.rmse});
     }
     std::sort(curve.begin(), curve.end(), [](const SoftPoint& a, const SoftPoint& b) { return a.n < b.n; });
     std::string where;
     const double at = time_at_error(curve, soft.lmm_best_rmse, &where);
-    t.rows.push_back({"at lmm's RMSE", std::to_string(all), fmt("%.1f", at),
+    t.rows.push_back({"at lmm's RMSE", std::to_string(all), "", fmt("%.1f", at),
                       fmt("%.5f", soft.lmm_best_rmse) + " (" + where + ")",
                       fmt("%.1f", soft.lmm_best_ms), fmt("%.5f", soft.lmm_best_rmse),
                       fmt("%.2f", at / soft.lmm_best_ms)});
@@ -534,11 +537,12 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
     t.notes = {
         "POV-Ray: scene generated from the NFF data (" + opt.out + "/fig1_area*.pov; mapping "
         "in tests/bench/peers/pov_scene.h), max_trace_level 1 (direct light, like the truth), "
-        "+A off, 16-bit linear PPM. Time = wall clock of the povray process (parse, bounding "
-        "and render; POV-Ray cannot be timed otherwise). RMSE against the Embree truth clamped "
-        "to [0, 1]. 'at lmm's RMSE': POV time interpolated over the grids as in table 2b "
+        "+A off, 16-bit linear PPM. Wall ms: the whole povray process; own ms: POV-Ray's "
+        "reported parse + bounding + trace time (no start-up, no image output), used for the "
+        "ratios. RMSE against the Embree truth clamped "
+        "to [0, 1]. 'at lmm's RMSE': POV own time interpolated over the grids as in table 2b "
         "(N = grid^2; adaptive sampling shoots fewer rays where the grid corners agree). lmm: "
-        "table 2b's best (h, kI) by speed ratio, all threads. lmm / POV-Ray speed = POV ms / "
+        "table 2b's best (h, kI) by speed ratio, all threads. lmm / POV-Ray speed = POV own ms / "
         "lmm ms (> 1: lmm faster)."};
     return t;
 }

@@ -103,16 +103,36 @@ bool write_pov(const SceneDesc& sc, const PovOptions& o, const std::string& path
 }
 
 bool run_povray(const std::string& pov, const std::string& ppm, int width, int height,
-                int threads, double* ms, std::string* error) {
+                int threads, double* wall_ms, double* own_ms, std::string* error) {
     // -D: no display; +FP16: 16-bit PPM; File_Gamma=1: linear values; -A: no anti-aliasing.
-    const std::string cmd = "povray -D -V -GA +I'" + pov + "' +O'" + ppm + "' +W" +
+    const std::string log = ppm + ".log";
+    const std::string cmd = "povray -D -V +I'" + pov + "' +O'" + ppm + "' +W" +
                             std::to_string(width) + " +H" + std::to_string(height) +
                             " -A +FP16 File_Gamma=1.0 Work_Threads=" + std::to_string(threads) +
-                            " >/dev/null 2>&1";
+                            " >'" + log + "' 2>&1";
     const auto t0 = std::chrono::steady_clock::now();
     const int rc = std::system(cmd.c_str());
-    *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    *wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (rc != 0) return *error = "povray failed (exit " + std::to_string(rc) + "): " + cmd, false;
+    // Statistics lines: "  Parse Time:  0 hours  0 minutes  0 seconds (0.001 seconds)", the
+    // same for Bounding Time and Trace Time.
+    FILE* f = std::fopen(log.c_str(), "r");
+    if (!f) return *error = "cannot read " + log, false;
+    char line[512];
+    int found = 0;
+    *own_ms = 0;
+    while (std::fgets(line, sizeof line, f)) {
+        const std::string l = line;
+        for (const char* key : {"Parse Time:", "Bounding Time:", "Trace Time:"}) {
+            const size_t k = l.find(key), p = l.find('(');
+            if (k == std::string::npos || p == std::string::npos) continue;
+            *own_ms += 1e3 * std::atof(l.c_str() + p + 1);
+            ++found;
+        }
+    }
+    std::fclose(f);
+    if (found != 3) return *error = log + ": POV-Ray's time statistics not found", false;
     return true;
 }
 

@@ -36,9 +36,11 @@ bool write_pov(const SceneDesc& scene, const PovOptions& o, const std::string& p
                std::string* error);
 
 /// Runs povray on `pov` into `ppm` (16-bit PPM, +A off) with `threads` render threads;
-/// *ms = wall clock of the whole run (parse, bounding, render). false + *error.
+/// *wall_ms = wall clock of the whole process, *own_ms = POV-Ray's own parse + bounding +
+/// trace times from its statistics (without process start-up and image output). Its console
+/// output goes to ppm + ".log". false + *error.
 bool run_povray(const std::string& pov, const std::string& ppm, int width, int height,
-                int threads, double* ms, std::string* error);
+                int threads, double* wall_ms, double* own_ms, std::string* error);
 
 /// Reads a binary PPM (8 or 16 bits) as linear RGB floats in [0, 1] (POV writes linear values
 /// with assumed_gamma 1 and File_Gamma 1). false + *error.

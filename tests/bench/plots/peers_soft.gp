@@ -21,5 +21,5 @@ plot dir."/soft_embree.csv" using 4:6 skip 1 with linespoints pt 7 lc rgb "#4477
      "" using 4:6:(sprintf("N=%d", $1)) skip 1 with labels offset 1.5,0.6 notitle, \
      dir."/soft_lmm.csv" using 5:6 skip 1 with points pt 5 ps 1.2 lc rgb "#228833" title "lmm LMM (h, kI)", \
      "" using 5:6:(sprintf("%.2f/%d", $1, $2)) skip 1 with labels offset 0,-0.8 font ",8" notitle, \
-     dir."/povray.csv" using (strcol(1) eq "at lmm's RMSE" ? 1/0 : $3):4 skip 1 with points pt 9 ps 1.5 lc rgb "#ee6677" title "POV-Ray area_light 2x2, 4x4, 8x8 (8x8: 1 and 2 threads)", \
-     "" using (strcol(1) eq "at lmm's RMSE" ? 1/0 : $3):4:1 skip 1 with labels offset 0,1 font ",8" notitle
+     dir."/povray.csv" using (strcol(1) eq "at lmm's RMSE" ? 1/0 : $4):5 skip 1 with points pt 9 ps 1.5 lc rgb "#ee6677" title "POV-Ray area_light 2x2, 4x4, 8x8 (own time; 8x8: 1 and 2 threads)", \
+     "" using (strcol(1) eq "at lmm's RMSE" ? 1/0 : $4):5:1 skip 1 with labels offset 0,1 font ",8" notitle
