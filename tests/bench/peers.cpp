@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include "bench_util.h"
 #include "image_io.h"
 #include "image_metrics.h"
@@ -39,6 +41,16 @@ struct Options {
     std::string out = "out/bench/lmm-peers";
     std::string scene;  // --scene: only table 1 on this scene (for profiling)
 };
+
+/// CPU time of this process so far (user + system, all threads), ms. Beside the wall clock
+/// because this 2-vCPU machine is shared: the CPU time a render costs does not include the
+/// time its threads wait for a core.
+double process_cpu_ms() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 std::string thread_label(int t) { return std::to_string(t) + "t"; }
 
@@ -76,7 +88,7 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
     t.header = {"scene", "image", "rays", "threads", "lmm ms", "Embree 1-ray ms",
                 "Embree 16-packet ms", "lmm Mrays/s", "Embree 1-ray Mrays/s",
                 "Embree 16-packet Mrays/s", "lmm / Embree 1-ray", "lmm / Embree 16-packet",
-                "target (lmm >= best Embree)"};
+                "lmm / best Embree, CPU time", "target (lmm >= best Embree)"};
     counts_table->id = "ray_counts";
     counts_table->title = "1b. Ray counts of the same work (eye + shadow rays, 1 thread)";
     counts_table->header = {"scene", "eye rays", "lmm eye hits", "Embree eye hits",
@@ -129,10 +141,12 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
                 cfgs.push_back({what + " lmm " + thread_label(threads[ti]),
                                 [scene, p = &prep[w], lo, r = &rays[base], keep, &lmm_img]() {
                                     host::Frame f;
+                                    const double c0 = process_cpu_ms();
                                     render_or_die(*scene, *p, lo, &f);
+                                    const double cpu = process_cpu_ms() - c0;
                                     *r = f.stats.eye_rays + f.stats.shadow_rays;
                                     if (keep) lmm_img = f;
-                                    return std::vector<double>{f.render_ms};
+                                    return std::vector<double>{f.render_ms, cpu};
                                 }});
                 for (size_t v = 0; v < variants.size(); ++v) {
                     EmbreeRenderOptions eo;
@@ -150,10 +164,12 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
                              (m ? " user-sph " : " ") + thread_label(threads[ti]),
                          [e, scene, eo, r = &rays[base + 1 + v], keep_e]() {
                              EmbreeFrame f;
+                             const double c0 = process_cpu_ms();
                              embree_render(*e, *scene, eo, &f);
+                             const double cpu = process_cpu_ms() - c0;
                              *r = f.counts.eye_rays + f.counts.shadow_rays;
                              if (keep_e) *keep_e = f;
-                             return std::vector<double>{f.render_ms};
+                             return std::vector<double>{f.render_ms, cpu};
                          }});
                 }
             }
@@ -166,10 +182,13 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
                 const double lmm_mr = mrays(rays[base], lmm_ms);
                 // The faster sphere mode of each trace mode.
                 double ms[2] = {INFINITY, INFINITY}, mr[2] = {0, 0};
+                double best_cpu_rate = 0;  // rays per CPU ms of the best Embree variant
                 std::string how[2];
                 for (size_t v = 0; v < variants.size(); ++v) {
                     const int k = variants[v].trace == TraceMode::single ? 0 : 1;
                     const double m = med[base + 1 + v][0];
+                    best_cpu_rate = std::max(best_cpu_rate,
+                                             double(rays[base + 1 + v]) / med[base + 1 + v][1]);
                     if (m < ms[k]) {
                         ms[k] = m, mr[k] = mrays(rays[base + 1 + v], m);
                         how[k] = smodes.size() < 2 ? ""
@@ -187,6 +206,7 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
                                   fmt("%.1f", ms[0]) + how[0], fmt("%.1f", ms[1]) + how[1],
                                   fmt("%.2f", lmm_mr), fmt("%.2f", mr[0]), fmt("%.2f", mr[1]),
                                   fmt("%.2f", lmm_mr / mr[0]), fmt("%.2f", lmm_mr / mr[1]),
+                                  fmt("%.2f", double(rays[base]) / med[base][1] / best_cpu_rate),
                                   target});
                 if (w == 1)
                     ratios->push_back({std::string(rs.file).substr(0, std::strlen(rs.file) - 4) +
@@ -219,8 +239,10 @@ Table table_rays(const Options& opt, const std::vector<RayScene>& scenes,
         "with user-geometry spheres; each cell shows the faster. Threads: the same row-chunk "
         "pool (host::parallel_chunks, 4 rows) for both. Shadow rays through transmitting "
         "surfaces: occlusion filter (or user callback) multiplying T (docs/bench/peers.md).",
-        "Ratios: lmm Mrays/s over Embree Mrays/s (> 1: lmm faster). Target: lmm >= the better "
-        "Embree mode on eye + shadow rays, same threads."};
+        "Ratios: lmm Mrays/s over Embree Mrays/s (> 1: lmm faster). CPU time: the same ratio "
+        "with the median process CPU time (all threads) per frame instead of the wall clock, "
+        "against the Embree variant with the most rays per CPU ms: robust to the machine's "
+        "other load. Target: lmm >= the better Embree mode on eye + shadow rays, same threads."};
     return t;
 }
 
@@ -289,7 +311,7 @@ Table table_whitted(const Options& opt, uint32_t W, uint32_t H, std::vector<Rati
 
 struct SoftPoint {
     int n;
-    double ms, rmse;
+    double ms, rmse;  // ms: wall clock or CPU time, as the caller compares
 };
 
 /// Embree's time at error `e`, interpolating log time and log error linearly in log N between
@@ -363,7 +385,9 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
             cfgs.push_back({"soft embree N=" + std::to_string(ns[i]) + (m ? " 16-pkt" : " 1-ray"),
                             [&, eo, i, m]() {
                                 EmbreeFrame f;
+                                const double c0 = process_cpu_ms();
                                 embree_render(es, sd, eo, &f);
+                                const double cpu = process_cpu_ms() - c0;
                                 if (m == 1) {
                                     const img::ImageError e = img::compare_images(
                                         f.rgb.data(), res->truth.data(), pixels);
@@ -375,7 +399,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                                                        int(H), f.rgb.data(), &err);
                                     }
                                 }
-                                return std::vector<double>{f.render_ms};
+                                return std::vector<double>{f.render_ms, cpu};
                             }});
         }
     // LMM over a small (h, kI) set: frame = light-mesh build + render, all threads.
@@ -391,9 +415,11 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
         cfgs.push_back({"soft lmm h=" + fmt("%.2f", double(lo.h)) + " kI=" + fmt("%.0f", double(lo.ki)),
                         [&, lo, i]() {
                             host::Prepared p;
+                            const double c0 = process_cpu_ms();
                             prepare_or_die(sd, lo, &p);
                             host::Frame f;
                             render_or_die(sd, p, lo, &f);
+                            const double cpu = process_cpu_ms() - c0;
                             const img::ImageError e =
                                 img::compare_images(f.rgb.data(), res->truth.data(), pixels);
                             lmm_rmse[i] = e.rmse, lmm_psnr[i] = e.psnr_db;
@@ -403,14 +429,17 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                                                f.rgb.data(), &err);
                             }
                             const double build = p.mesh_init_ms + p.mesh_compute_ms;
-                            return std::vector<double>{build, f.render_ms, build + f.render_ms};
+                            // cpu includes the grid build (small: 2 % of the frame here).
+                            return std::vector<double>{build, f.render_ms, build + f.render_ms,
+                                                       cpu};
                         }});
     }
-    const auto med = measure("soft shadows fig1", cfgs, std::max(3, opt.reps - 2));
-    std::vector<SoftPoint> best;  // the faster Embree mode per N
+    const auto med = measure("soft shadows fig1", cfgs, std::max(3, opt.reps));
+    std::vector<SoftPoint> best, best_cpu;  // the faster Embree mode per N
     for (size_t i = 0; i < ns.size(); ++i) {
         const double e1 = med[2 * i][0], e16 = med[2 * i + 1][0];
         best.push_back({ns[i], std::min(e1, e16), rmse[i]});
+        best_cpu.push_back({ns[i], std::min(med[2 * i][1], med[2 * i + 1][1]), rmse[i]});
         t.rows.push_back({std::to_string(ns[i]), std::to_string(all), fmt("%.1f", e1),
                           fmt("%.1f", e16), fmt_u(srays[i]), fmt("%.5f", rmse[i]),
                           fmt("%.2f", psnr[i])});
@@ -429,13 +458,15 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
     lmm_table->title = "2b. LMM soft shadows vs the same truth, and Embree's time at equal error";
     lmm_table->header = {"h", "kI", "build ms", "render ms", "frame ms", "RMSE vs truth",
                          "PSNR dB", "Embree ms at equal RMSE", "where", "lmm / Embree speed",
-                         "target (>= 10)"};
+                         "lmm / Embree, CPU time", "target (>= 10)"};
     double best_ratio = 0;
     for (size_t i = 0; i < hk.size(); ++i) {
         const auto& m = med[2 * ns.size() + i];
         std::string where;
         const double emb = time_at_error(best, lmm_rmse[i], &where);
         const double ratio = emb / m[2];
+        std::string where_cpu;
+        const double ratio_cpu = time_at_error(best_cpu, lmm_rmse[i], &where_cpu) / m[3];
         if (ratio > best_ratio) {
             best_ratio = ratio;
             res->lmm_best_ms = m[2], res->lmm_best_rmse = lmm_rmse[i];
@@ -444,6 +475,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
             {fmt("%.2f", double(hk[i].first)), fmt("%.0f", double(hk[i].second)),
              fmt("%.1f", m[0]), fmt("%.1f", m[1]), fmt("%.1f", m[2]), fmt("%.5f", lmm_rmse[i]),
              fmt("%.2f", lmm_psnr[i]), fmt("%.1f", emb), where, fmt("%.2f", ratio),
+             fmt("%.2f", ratio_cpu),
              ratio >= 10 ? "met" : "missed by " + fmt("%.1fx", 10 / ratio)});
     }
     ratios->push_back({"soft vs Embree", best_ratio, 3});
@@ -452,7 +484,8 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
         "light_mesh_compute + render (grid build excluded, as on the Embree side the BVH "
         "build). Embree ms at equal RMSE: the faster Embree mode per N, log time and log RMSE "
         "interpolated linearly in log N between the two N whose errors bracket lmm's. lmm / "
-        "Embree speed = that time over lmm's frame time (> 1: lmm faster)."};
+        "Embree speed = that time over lmm's frame time (> 1: lmm faster); CPU time: the same "
+        "with process CPU times (all threads; lmm's includes its grid build)."};
     return t;
 }
 
