@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include <sys/resource.h>
+#include <time.h>
 
 #include "bench_util.h"
 #include "image_io.h"
@@ -42,14 +42,13 @@ struct Options {
     std::string scene;  // --scene: only table 1 on this scene (for profiling)
 };
 
-/// CPU time of this process so far (user + system, all threads), ms. Beside the wall clock
+/// CPU time of this process so far (all threads), ms. Beside the wall clock
 /// because this 2-vCPU machine is shared: the CPU time a render costs does not include the
 /// time its threads wait for a core.
 double process_cpu_ms() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-           1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);  // scheduler-accurate, unlike getrusage ticks
+    return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
 }
 
 std::string thread_label(int t) { return std::to_string(t) + "t"; }
