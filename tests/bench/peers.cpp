@@ -323,7 +323,8 @@ double time_at_error(const std::vector<SoftPoint>& pts, double e, std::string* w
         return std::exp(std::log(a.ms) + fn * (std::log(b.ms) - std::log(a.ms)));
     };
     if (e >= pts.front().rmse) {
-        *where = "above N=1 error: N=1 time";
+        const std::string n = "N=" + std::to_string(pts.front().n);
+        *where = "above the " + n + " error: " + n + " time";
         return pts.front().ms;
     }
     for (size_t i = 0; i + 1 < pts.size(); ++i)
@@ -336,7 +337,7 @@ double time_at_error(const std::vector<SoftPoint>& pts, double e, std::string* w
 }
 
 struct SoftResult {
-    std::vector<float> truth;
+    std::vector<float> truth, embree16, lmm_default;  // images for the side-by-side sheet
     double lmm_best_ms = 0, lmm_best_rmse = 0;
 };
 
@@ -393,6 +394,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                                     rmse[i] = e.rmse, psnr[i] = e.psnr_db;
                                     srays[i] = f.counts.shadow_rays;
                                     if (ns[i] == 16) {
+                                        res->embree16 = f.rgb;
                                         std::string err;
                                         img::write_png(opt.out + "/soft_embree_n16.png", int(W),
                                                        int(H), f.rgb.data(), &err);
@@ -423,6 +425,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                                 img::compare_images(f.rgb.data(), res->truth.data(), pixels);
                             lmm_rmse[i] = e.rmse, lmm_psnr[i] = e.psnr_db;
                             if (lo.h == 0.15f && lo.ki == 2.0f) {
+                                res->lmm_default = f.rgb;
                                 std::string err;
                                 img::write_png(opt.out + "/soft_lmm_h0.15_k2.png", int(W), int(H),
                                                f.rgb.data(), &err);
@@ -544,8 +547,18 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
         std::vector<float> img_pov;
         if (!read_ppm(ppm[i], &pw, &ph, &img_pov, &err)) die(err);
         if (pw != int(W) || ph != int(H)) die("povray image has the wrong size");
-        if (runs[i].grid == 8)
+        if (runs[i].grid == 8 && runs[i].threads == all) {
             img::write_png(opt.out + "/soft_pov.png", pw, ph, img_pov.data(), &err);
+            // truth | Embree N = 16 / LMM h = 0.15, kI = 2 | POV-Ray 8x8
+            std::vector<img::ImageView> views = {{int(W), int(H), soft.truth.data()},
+                                                 {int(W), int(H), soft.embree16.data()}};
+            if (!soft.lmm_default.empty())
+                views.push_back({int(W), int(H), soft.lmm_default.data()});
+            views.push_back({int(W), int(H), img_pov.data()});
+            if (!img::write_side_by_side(opt.out + "/soft_sheet.png", views, 2, 4,
+                                         {1.0f, 1.0f, 1.0f}, &err))
+                std::fprintf(stderr, "lmm-peers: %s\n", err.c_str());
+        }
         const img::ImageError e = img::compare_images(img_pov.data(), truth.data(), size_t(W) * H);
         const double ratio = med[i][1] / soft.lmm_best_ms;
         t.rows.push_back({std::to_string(runs[i].grid) + "x" + std::to_string(runs[i].grid),
@@ -567,6 +580,8 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
                       fmt("%.2f", at / soft.lmm_best_ms)});
     ratios->push_back({"soft vs POV equal error", at / soft.lmm_best_ms, 4});
     t.notes = {
+        "Images: soft_sheet.png = truth, Embree N = 16 (top); LMM h = 0.15, kI = 2, POV-Ray "
+        "8x8 (bottom).",
         "POV-Ray: scene generated from the NFF data (" + opt.out + "/fig1_area*.pov; mapping "
         "in tests/bench/peers/pov_scene.h), max_trace_level 1 (direct light, like the truth), "
         "+A off, 16-bit linear PPM. Wall ms: the whole povray process; own ms: POV-Ray's "

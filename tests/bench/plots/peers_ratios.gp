@@ -18,6 +18,7 @@ set style fill solid 0.8 border -1
 set boxwidth 0.7
 set xtics rotate by -35 left noenhanced
 set key below
+set rmargin 8
 set arrow from graph 0, first 1 to graph 1, first 1 nohead lw 2 dt 2 lc rgb "black"
 plot dir."/ratios.dat" using 0:($3 == 1 ? $2 : 1/0):xtic(1) with boxes lc rgb "#4477aa" title "eye + shadow rays/s vs Embree", \
      "" using 0:($3 == 2 ? $2 : 1/0) with boxes lc rgb "#66ccee" title "Whitted frame vs Embree", \
