@@ -370,7 +370,8 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
         img::write_png(opt.out + "/soft_truth.png", int(W), int(H), f.rgb.data(), &err);
         img::write_pfm(opt.out + "/soft_truth.pfm", int(W), int(H), f.rgb.data(), &err);
     }
-    const std::vector<int> ns = {1, 4, 16, 64, 256};
+    const std::vector<int> ns =
+        opt.quick ? std::vector<int>{1, 4, 16, 64} : std::vector<int>{1, 4, 16, 64, 256};
     std::vector<double> rmse(ns.size()), psnr(ns.size());
     std::vector<uint64_t> srays(ns.size());
     std::vector<Config> cfgs;
