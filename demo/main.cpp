@@ -22,6 +22,7 @@ const char* usage =
     "usage: lmm-demo SCENE.nff [--method rrta|lmm] [--h H] [--ki K] [--width W --height H]\n"
     "                [--spd] [--ambient A] [--path reference|simd] [--threads N]\n"
     "                [--out PREFIX] [--stats] [--literal] [--quiet]\n"
+    "                [--light-radius R [--light-samples N]]\n"
     "  --method   rrta: Whitted ray tracing with shadow rays; lmm: light meshes (default)\n"
     "  --h        light mesh step in scene units (default 0.15)\n"
     "  --ki       interpolation factor, radius r = ki * h, in (0, 4] (default 2)\n"
@@ -32,7 +33,10 @@ const char* usage =
     "  --threads  worker threads (default: all cores)\n"
     "  --out      output prefix (default: the scene name); writes PREFIX.png and PREFIX.pfm\n"
     "  --stats    print one JSON line of ray statistics and timings\n"
-    "  --literal  LMM without its exact shortcuts (same picture, slower)\n";
+    "  --literal  LMM without its exact shortcuts (same picture, slower)\n"
+    "  --light-radius  RRTA with spherical area lights of radius R (scene units) instead of\n"
+    "             point lights: soft shadows by N shadow rays per light per point\n"
+    "  --light-samples N  shadow rays per light per point, 1..65536 (default 64)\n";
 
 bool parse_float(const char* name, const char* s, float lo, float hi, bool lo_open, float* out) {
     if (!s) {
@@ -110,6 +114,10 @@ int main(int argc, char** argv) {
         else if (a == "--height") ok = parse_uint("--height", v, 2, 65536, &height);
         else if (a == "--threads") ok = parse_uint("--threads", v, 1, 1024, &threads);
         else if (a == "--out") ok = v != nullptr, prefix = v ? v : "";
+        else if (a == "--light-radius")
+            ok = parse_float("--light-radius", v, 0, 1e30f, true, &opt.light_radius);
+        else if (a == "--light-samples")
+            ok = parse_uint("--light-samples", v, 1, lmm::max_light_samples, &opt.light_samples);
         else {
             takes = false;
             if (a == "--spd") opt.spd = true;
@@ -134,6 +142,18 @@ int main(int argc, char** argv) {
     }
     opt.threads = int(threads);
     opt.progress = !quiet;
+    if (opt.light_samples && opt.light_radius == 0) {
+        std::fprintf(stderr, "lmm-demo: --light-samples needs --light-radius\n");
+        return 2;
+    }
+    if (opt.light_radius > 0) {
+        if (opt.method != Method::rrta) {
+            std::fprintf(stderr, "lmm-demo: --light-radius needs --method rrta (area-light "
+                                 "sampling is the ray-traced ground truth of soft shadows)\n");
+            return 2;
+        }
+        if (!opt.light_samples) opt.light_samples = 64;
+    }
     nff::NffScene nffs;
     nff::NffError err;
     if (!nff::read_nff_file(scene_path, &nffs, &err)) {
@@ -170,7 +190,7 @@ int main(int argc, char** argv) {
             "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"dense_nodes\":%llu,"
             "\"mesh_bytes\":%zu,\"dense_bytes\":%zu,\"grid_bytes\":%zu,\"mean_m\":%.4f,"
             "\"fallback_share\":%.6f,\"grid_ms\":%.3f,\"mesh_init_ms\":%.3f,\"mesh_compute_ms\":%.3f,"
-            "\"build_ms\":%.3f,\"render_ms\":%.3f}\n",
+            "\"build_ms\":%.3f,\"render_ms\":%.3f,\"light_radius\":%g,\"light_samples\":%u}\n",
             stem(scene_path).c_str(), opt.method == Method::lmm ? "lmm" : "rrta",
             opt.path == Path::simd ? "simd" : "reference",
             opt.path == Path::simd ? detail::simd_arch_name() : "double",
@@ -182,7 +202,8 @@ int main(int argc, char** argv) {
             (unsigned long long)s.node_tests, (unsigned long long)prep.mesh.stored_nodes,
             (unsigned long long)prep.mesh.dense_nodes, prep.mesh.bytes, prep.mesh.dense_bytes,
             prep.grid.bytes, mean_m, fallback, prep.grid_ms, prep.mesh_init_ms,
-            prep.mesh_compute_ms, prep.mesh_init_ms + prep.mesh_compute_ms, frame.render_ms);
+            prep.mesh_compute_ms, prep.mesh_init_ms + prep.mesh_compute_ms, frame.render_ms,
+            double(opt.light_radius), opt.light_samples);
     }
     return 0;
 }

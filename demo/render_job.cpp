@@ -100,6 +100,8 @@ bool render(const SceneDesc& scene, const Prepared& prep, const JobOptions& opt,
     rp.spd_corners = opt.spd;
     rp.lmm_shortcuts = opt.lmm_shortcuts;
     rp.max_depth = opt.max_depth;
+    rp.light_radius = opt.light_radius;
+    rp.light_samples = opt.light_samples;
     const uint32_t W = scene.camera.width, H = scene.camera.height;
     out->width = W;
     out->height = H;

@@ -32,6 +32,8 @@ struct JobOptions {
     bool spd = false;
     bool lmm_shortcuts = true;
     uint32_t max_depth = 5;
+    float light_radius = 0.0f;   // area lights (RRTA): sphere radius and shadow rays per
+    uint32_t light_samples = 0;  // light per point; 0 = point lights (RenderParams)
     int threads = 1;
     bool progress = false;  // percent done on stderr
 };

@@ -66,6 +66,20 @@ Status render_rows(const SceneDesc& scene, const Grid& grid, const LightMesh* me
     if (p.max_depth < 1 || p.max_depth > uint32_t(max_depth))
         return fail(diag, Status::invalid_argument, "max_depth %u not in 1..%d", p.max_depth,
                     max_depth);
+    if (!(p.light_radius >= 0) || !detail::finite(p.light_radius))
+        return fail(diag, Status::invalid_argument, "light_radius %g must be finite and >= 0",
+                    double(p.light_radius));
+    if (p.light_samples > max_light_samples)
+        return fail(diag, Status::out_of_range, "light_samples %u exceeds %u", p.light_samples,
+                    max_light_samples);
+    if ((p.light_radius > 0) != (p.light_samples > 0))
+        return fail(diag, Status::invalid_argument,
+                    "light_radius %g and light_samples %u: both 0 (point lights) or both > 0 "
+                    "(area lights)", double(p.light_radius), p.light_samples);
+    if (p.light_samples > 0 && p.method != Method::rrta)
+        return fail(diag, Status::invalid_argument,
+                    "area lights (light_samples %u) need method rrta: LMM takes its visibility "
+                    "from the light mesh", p.light_samples);
     if (scene.light_count > uint32_t(max_lights))
         return fail(diag, Status::out_of_range, "%u lights, this build shades at most %d",
                     scene.light_count, max_lights);

@@ -146,6 +146,9 @@ void check_scene(const char* name, uint32_t w, uint32_t h) {
                     RenderParams rp;
                     rp.method = m, rp.path = path, rp.spd_corners = spd;
                     rp.lmm_shortcuts = shortcuts;
+                    // RRTA has no shortcuts to switch off: that variant samples area lights.
+                    const bool area = m == Method::rrta && !shortcuts;
+                    if (area) rp.light_radius = 0.5f, rp.light_samples = 4;
                     const size_t sbytes = render_scratch_bytes(sc, rp);
                     test::CanaryBuffer scratch(sbytes ? sbytes : 1);
                     RayStats stats;
@@ -160,7 +163,8 @@ void check_scene(const char* name, uint32_t w, uint32_t h) {
                     const long n = disarm();
                     EXPECT_EQ(n, 0) << name << " " << pname << " "
                                     << (m == Method::lmm ? "lmm" : "rrta") << (spd ? " spd" : "")
-                                    << (shortcuts ? "" : " literal") << ": render_rows allocated";
+                                    << (shortcuts ? "" : area ? " area light" : " literal")
+                                    << ": render_rows allocated";
                     EXPECT_EQ(st, Status::ok) << d.message;
                     EXPECT_EQ(st_bad, Status::invalid_argument);
                     EXPECT_GT(stats.eye_rays, 0u);

@@ -21,7 +21,23 @@ struct RenderParams {
     bool spd_corners = false;    // SPD mode: rays through the (W+1) x (H+1) pixel corners,
                                  // pixel = mean of its 4 corners; every ray is traced
     bool lmm_shortcuts = true;   // exact shortcuts of D(P) (same picture as the literal way)
+    // Area lights, the ground truth of soft shadows (Method::rrta only; both 0 = point lights,
+    // the default). Each point light becomes a sphere of radius light_radius (scene units)
+    // around its position, and V(i,P) of SPEC section 2 becomes
+    //   V_R(i,P) = (1/N) sum_k V_k,  N = light_samples,
+    // where V_k is the product of T over the crossings of the segment from P to the nearer
+    // point of the sphere along sample direction k (0 behind an opaque surface, 0 when the
+    // direction lies below P's tangent plane), and the N directions cover the cone the sphere
+    // subtends from P evenly in solid angle: a golden-ratio lattice shifted per point by a
+    // fixed hash of (pixel, light, ray depth), so every run gives the same image. Omega(i,P)
+    // stays the point light's (centre direction), so V_R compares directly with LMM's vbar.
+    // A point inside the sphere sees the light as a point. N shadow rays per light per point.
+    float light_radius = 0.0f;   // R >= 0, > 0 exactly when light_samples > 0
+    uint32_t light_samples = 0;  // N, at most max_light_samples
 };
+
+/// Largest RenderParams::light_samples.
+constexpr uint32_t max_light_samples = 65536;
 
 /// Ray statistics of SPEC section 2, plus the light mesh's interpolation counters.
 struct RayStats {

@@ -44,7 +44,8 @@ void trace_row_span(TraceContext<S>& cx, const CameraFrame<S>& cam, S x0, S row,
         const Real sy = Real(S((cam.half_h - row) * cam.spacing));
         const Vec3<Real> dir = normalize(Vec3<Real>(cam.fwd) + Vec3<Real>(cam.right) * sx +
                                          Vec3<Real>(cam.up) * sy);
-        const Vec3<Real> rad = trace(cx, Vec3<Real>(cam.from), dir, valid);
+        const Real pixel = Real(S((row + S(0.5)) * S(count))) + (col - Real(x0));
+        const Vec3<Real> rad = trace(cx, Vec3<Real>(cam.from), dir, valid, pixel);
         num::store(rad.x, r), num::store(rad.y, gch), num::store(rad.z, b);
         for (int k = 0; k < L && base + k < count; ++k) {
             out[3 * (base + k)] = float(r[k]);
@@ -80,7 +81,8 @@ void trace_tiles(TraceContext<S>& cx, const CameraFrame<S>& cam, uint32_t W, uin
             const Real sy = (Real(cam.half_h) - row) * Real(cam.spacing);
             const Vec3<Real> dir = normalize(Vec3<Real>(cam.fwd) + Vec3<Real>(cam.right) * sx +
                                              Vec3<Real>(cam.up) * sy);
-            const Vec3<Real> rad = trace(cx, Vec3<Real>(cam.from), dir, valid);
+            const Vec3<Real> rad =
+                trace(cx, Vec3<Real>(cam.from), dir, valid, row * Real(S(W)) + col);
             num::store(rad.x, r), num::store(rad.y, gch), num::store(rad.z, b);
             for (int k = 0; k < L; ++k) {
                 const uint32_t x = tx + uint32_t(k % TW), y = ty + uint32_t(k / TW);

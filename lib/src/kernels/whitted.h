@@ -4,6 +4,7 @@
 // radiance accumulates in place. Per-lane data (normals, materials, D(P)) are gathered by lane
 // from the hit primitives; everything else runs on whole packets.
 #pragma once
+#include "kernels/area_light.h"
 #include "kernels/grid_traverse.h"
 #include "kernels/light_mesh.h"
 #include "lmm/render.h"
@@ -91,10 +92,11 @@ struct PendingRay {
 
 inline uint64_t popcount(uint32_t bits) { return uint64_t(__builtin_popcount(bits)); }
 
-/// Radiance of a packet of rays (origin o, unit direction d, lanes `valid`).
+/// Radiance of a packet of rays (origin o, unit direction d, lanes `valid`); `pixel` numbers
+/// each lane's image sample (it seeds area-light sampling).
 template <class Real, class S = num::Scalar<Real>>
 Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
-                 const num::Mask<Real>& valid) {
+                 const num::Mask<Real>& valid, const Real& pixel = num::constant<Real>(0.0)) {
     using M = num::Mask<Real>;
     constexpr int L = num::lanes<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
@@ -266,7 +268,11 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             if (num::none(lit)) continue;
             Real vis = zero;
             const M rays = from_mesh ? (lit & !mesh_lanes) : lit;
-            if (num::any(rays)) {
+            if (cx.params.light_samples && num::any(rays)) {
+                vis = area_light_visibility(g, cx.params, Vec3<S>(S(light.position.x),
+                      S(light.position.y), S(light.position.z)), li, ray.depth, P, ng, ns, pixel,
+                      offset, rays, &cx.stats.shadow_rays);
+            } else if (num::any(rays)) {
                 const Vec3<Real> so = offset_origin(P, ng, l, offset);
                 const Real sdist = length(Vec3<Real>(Vec3<S>(S(light.position.x),
                                                              S(light.position.y),
