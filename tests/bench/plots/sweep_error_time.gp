@@ -1,0 +1,79 @@
+# lmm-sweep chart a: LMM error against the RRTA image vs time over (h, kI), one scene.
+# Variables (gnuplot -e): data (lmm_sweep_<scene>.csv), out (PNG), scene (title), rrta_ms,
+# kis (the swept kI values, e.g. "1 1.5 2 2.5 3").
+# Columns: 1 h, 2 kI, 3 build ms, 4 render ms, 5 frame ms, 6 RMSE, 7 PSNR dB, ..., 13 pareto,
+# 14 paper.
+if (!exists("kis")) kis = "1 1.5 2 2.5 3"
+if (exists("GPVAL_TERMINALS") && strstrt(GPVAL_TERMINALS, "pngcairo") > 0) {
+    set terminal pngcairo size 1400,950 font "DejaVu Sans,10"
+} else {
+    set terminal png size 1400,950
+}
+set output out
+set datafile separator ","
+set key autotitle columnhead
+set logscale x
+set grid xtics ytics mxtics mytics lc rgb "#dddddd"
+set key outside right top vertical box font ",9" title "kI"
+set style line 1 lc rgb "#1f77b4" pt 7 ps 0.9
+set style line 2 lc rgb "#ff7f0e" pt 5 ps 0.9
+set style line 3 lc rgb "#2ca02c" pt 9 ps 1.0
+set style line 4 lc rgb "#d62728" pt 11 ps 1.0
+set style line 5 lc rgb "#9467bd" pt 13 ps 1.0
+ki(i) = real(word(kis, i))
+sel(c, i) = (column(2) == ki(i)) ? column(c) : 1/0
+paper(c) = (column(14) == 1) ? column(c) : 1/0
+front(c) = (column(13) == 1) ? column(c) : 1/0
+# x ranges that hold every point and the RRTA line (a factor 1.5 of margin on the log axis)
+stats data using 3 nooutput
+build_lo = STATS_min / 1.5
+build_hi = STATS_max * 1.5
+stats data using 4 nooutput
+render_lo = (STATS_min < rrta_ms ? STATS_min : rrta_ms) / 1.5
+render_hi = (STATS_max > rrta_ms ? STATS_max : rrta_ms) * 1.5
+stats data using 5 nooutput
+frame_lo = (STATS_min < rrta_ms ? STATS_min : rrta_ms) / 1.5
+frame_hi = (STATS_max > rrta_ms ? STATS_max : rrta_ms) * 1.5
+set multiplot layout 2,2 title "LMM against RRTA, ".scene.", simd path, 1 thread (median of runs)" font ",13"
+
+set logscale y
+set format y "10^{%T}"
+set xlabel "frame time = light-mesh build + render (ms, log)"
+set ylabel "RMSE against the RRTA image (linear RGB, log)"
+set title "error vs frame time: Pareto front (labelled h/kI), paper settings circled"
+set xrange [frame_lo:frame_hi]
+set arrow 1 from rrta_ms, graph 0 to rrta_ms, graph 1 nohead dt 2 lc rgb "#555555"
+set label 1 "RRTA render" at rrta_ms, graph 0.05 left offset 0.5,0 font ",9" tc rgb "#555555"
+plot for [i=1:words(kis)] data using (sel(5, i)):6 with linespoints ls i title word(kis, i), \
+     data using (front(5)):(front(6)) smooth unique with lines lw 2.5 lc rgb "#000000" dt 1 title "Pareto front", \
+     data using (paper(5)):(paper(6)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting", \
+     data using (paper(5)):(paper(6)):(sprintf("h=%g", column(1))) with labels offset 0,1.4 font ",9" notitle, \
+     data using (front(5)):(front(6)):(sprintf("%g/%g", column(1), column(2))) with labels offset 0,-1.1 font ",8" tc rgb "#444444" notitle
+
+set ylabel "PSNR against the RRTA image (dB)"
+unset logscale y
+set format y "%g"
+set title "PSNR vs frame time (higher is closer to RRTA)"
+plot for [i=1:words(kis)] data using (sel(5, i)):7 with linespoints ls i title word(kis, i), \
+     data using (paper(5)):(paper(7)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting", \
+     data using (paper(5)):(paper(7)):(sprintf("h=%g", column(1))) with labels offset 0,-1.4 font ",9" notitle
+
+set logscale y
+set format y "10^{%T}"
+unset arrow 1
+unset label 1
+set xlabel "light-mesh build time, init + compute (ms, log)"
+set ylabel "RMSE against the RRTA image (log)"
+set title "error vs light-mesh build time (once per scene and light set)"
+set xrange [build_lo:build_hi]
+plot for [i=1:words(kis)] data using (sel(3, i)):6 with linespoints ls i title word(kis, i), \
+     data using (paper(3)):(paper(6)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting"
+
+set xlabel "render time with a built light mesh (ms, log)"
+set title "error vs render time (the light mesh reused, e.g. a static scene)"
+set xrange [render_lo:render_hi]
+set arrow 1 from rrta_ms, graph 0 to rrta_ms, graph 1 nohead dt 2 lc rgb "#555555"
+set label 1 "RRTA render" at rrta_ms, graph 0.05 left offset 0.5,0 font ",9" tc rgb "#555555"
+plot for [i=1:words(kis)] data using (sel(4, i)):6 with linespoints ls i title word(kis, i), \
+     data using (paper(4)):(paper(6)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting"
+unset multiplot
