@@ -31,7 +31,7 @@ using namespace lmm::bench;
 const char* usage =
     "usage: lmm-sweep [--quick] [--reps N] [--csv DIR]\n"
     "  --quick    320x240, fewer (h, kI) values, radii and samples: a check in under a minute\n"
-    "  --reps N   timed repetitions per configuration, median reported (default 3)\n"
+    "  --reps N   timed repetitions per configuration, median reported (default 5, --quick 3)\n"
     "  --csv DIR  write CSV files and PNG charts (gnuplot) into DIR\n"
     "Scenes come from $LMM_SOURCE_DIR/demo/scenes/ (default: ./demo/scenes/).\n";
 
@@ -190,7 +190,7 @@ Table sweep_summary(const Settings& st, const SceneSweep& s, int section) {
               " " + std::to_string(st.width) + "x" + std::to_string(st.height) +
               ": Pareto front and paper settings";
     t.header = {"h", "kI", "build ms", "render ms", "frame ms", "frame / RRTA", "RMSE",
-                "PSNR dB", "bad pixels %", "on front", "paper setting"};
+                "PSNR dB", "bad pixels %", "m = 0 fallback %", "on front", "paper setting"};
     std::vector<const LmmPoint*> rows;
     for (const LmmPoint& p : s.points)
         if (p.pareto || is_paper(p.h, p.ki)) rows.push_back(&p);
@@ -201,7 +201,8 @@ Table sweep_summary(const Settings& st, const SceneSweep& s, int section) {
                           fmt("%.1f", p->render_ms), fmt("%.1f", p->frame_ms),
                           fmt("%.2f", p->frame_ms / s.rrta_ms), fmt("%.5f", p->vs_rrta.rmse),
                           psnr_str(p->vs_rrta.psnr_db),
-                          fmt("%.2f", 100 * p->vs_rrta.bad_pixel_share), p->pareto ? "yes" : "",
+                          fmt("%.2f", 100 * p->vs_rrta.bad_pixel_share),
+                          fmt("%.1f", 100 * p->fallback_share), p->pareto ? "yes" : "",
                           is_paper(p->h, p->ki) ? "yes" : ""});
     std::string hs, kis;
     for (float h : st.hs) hs += (hs.empty() ? "" : ", ") + fmt("%.3g", h);
@@ -212,7 +213,10 @@ Table sweep_summary(const Settings& st, const SceneSweep& s, int section) {
                    "the grid build is excluded (RRTA needs it too). RRTA render on the same "
                    "thread: " + fmt("%.1f", s.rrta_ms) + " ms. Error: SPEC section 5 measures "
                    "of the LMM image against the RRTA image (simd path both). On the front: "
-                   "no other setting is both faster and closer to RRTA."};
+                   "no other setting is both faster and closer to RRTA. m = 0 fallback: share of "
+                   "the shaded points with no usable node, which take RRTA's shadow rays "
+                   "(SPEC section 3); where it is large the setting is mostly RRTA, not "
+                   "interpolation."};
     return t;
 }
 
@@ -394,7 +398,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    (void)reps_given;
+    if (!st.quick && !reps_given) st.reps = 5;
     if (st.quick) {
         st.width = 320, st.height = 240;
         st.hs = {0.05f, 0.15f, 0.3f};
@@ -556,6 +560,12 @@ int main(int argc, char** argv) {
     std::string kis, radii;
     for (float k : st.kis) kis += (kis.empty() ? "" : " ") + fmt("%g", double(k));
     for (float r : st.radii) radii += (radii.empty() ? "" : " ") + fmt("%g", double(r));
+    std::string bestki, besterr;
+    for (size_t r = 0; r < soft.size(); ++r) {
+        const LmmPoint& b = sweeps[0].points[soft[r].best];
+        bestki += (r ? " " : "") + fmt("%g", double(b.ki));
+        besterr += (r ? " " : "") + fmt("%.6g", b.vs_truth[r].rmse);
+    }
     for (const SceneSweep& s : sweeps) {
         const std::string stem = s.scene.substr(0, s.scene.find('.'));
         ok = gnuplot("sweep_error_time.gp",
@@ -566,7 +576,8 @@ int main(int argc, char** argv) {
              ok;
     }
     ok = gnuplot("sweep_soft_shadows.gp", "data='" + d + "/soft_shadows.csv'; out='" + d +
-                                              "/soft_shadows.png'; radii='" + radii + "'") &&
+                                              "/soft_shadows.png'; radii='" + radii + "'; bestki='" + bestki +
+                                              "'; besterr='" + besterr + "'") &&
          ok;
     ok = gnuplot("sweep_precision.gp",
                  "data='" + d + "/precision.csv'; out='" + d + "/precision.png'") &&

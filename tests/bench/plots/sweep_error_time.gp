@@ -24,6 +24,9 @@ ki(i) = real(word(kis, i))
 sel(c, i) = (column(2) == ki(i)) ? column(c) : 1/0
 paper(c) = (column(14) == 1) ? column(c) : 1/0
 front(c) = (column(13) == 1) ? column(c) : 1/0
+# Settings where at least 10 % of the shaded points have no usable node (m = 0) and take
+# RRTA's shadow rays instead: their error says little about the interpolation.
+fallback(c) = (column(11) >= 10) ? column(c) : 1/0
 # x ranges that hold every point and the RRTA line (a factor 1.5 of margin on the log axis)
 stats data using 3 nooutput
 build_lo = STATS_min / 1.5
@@ -47,6 +50,7 @@ set label 1 "RRTA render" at rrta_ms, graph 0.05 left offset 0.5,0 font ",9" tc 
 plot for [i=1:words(kis)] data using (sel(5, i)):6 with linespoints ls i title word(kis, i), \
      data using (front(5)):(front(6)) smooth unique with lines lw 2.5 lc rgb "#000000" dt 1 title "Pareto front", \
      data using (paper(5)):(paper(6)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting", \
+     data using (fallback(5)):(fallback(6)) with points pt 2 ps 2.2 lw 2 lc rgb "#aa0000" title ">= 10 % m = 0 fallback", \
      data using (paper(5)):(paper(6)):(sprintf("h=%g", column(1))) with labels offset 0,1.4 font ",9" notitle, \
      data using (front(5)):(front(6)):(sprintf("%g/%g", column(1), column(2))) with labels offset 0,-1.1 font ",8" tc rgb "#444444" notitle
 
@@ -56,6 +60,7 @@ set format y "%g"
 set title "PSNR vs frame time (higher is closer to RRTA)"
 plot for [i=1:words(kis)] data using (sel(5, i)):7 with linespoints ls i title word(kis, i), \
      data using (paper(5)):(paper(7)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting", \
+     data using (fallback(5)):(fallback(7)) with points pt 2 ps 2.2 lw 2 lc rgb "#aa0000" title ">= 10 % m = 0 fallback", \
      data using (paper(5)):(paper(7)):(sprintf("h=%g", column(1))) with labels offset 0,-1.4 font ",9" notitle
 
 set logscale y
