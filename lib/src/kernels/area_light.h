@@ -60,18 +60,20 @@ Real area_light_visibility(const GridData<S>& g, const RenderParams& params, con
     const Vec3<Real> t2(b, sgn + l.y * l.y * a, -l.y);
 
     // Per-lane shift of the lattice: u by `shift_u`, phi by the angle `rot` (as cos, sin).
-    alignas(64) S pix[L], su[L], rc[L], rs[L];
+    // The hash is integer work per lane; the sine and cosine run on the packet.
+    alignas(64) S pix[L], su[L], sr[L];
     num::store(pixel, pix);
     const double two_pi = 6.283185307179586;
+    const uint32_t salt = area_light_hash(light_index * 8u + uint32_t(depth));
     for (int k = 0; k < L; ++k) {
-        const uint32_t seed = uint32_t(pix[k]) ^ area_light_hash(light_index * 8u + uint32_t(depth));
-        const uint32_t h1 = area_light_hash(seed), h2 = area_light_hash(h1 ^ 0x68e31da4u);
-        const double rot = two_pi * double(h2 >> 8) * 0x1p-24;
-        su[k] = S(double(h1 >> 8) * 0x1p-24);
-        rc[k] = S(std::cos(rot)), rs[k] = S(std::sin(rot));
+        const uint32_t h1 = area_light_hash(uint32_t(pix[k]) ^ salt);
+        const uint32_t h2 = area_light_hash(h1 ^ 0x68e31da4u);
+        su[k] = S(double(h1 >> 8) * 0x1p-24);  // exact in float and double
+        sr[k] = S(double(h2 >> 8) * 0x1p-24);
     }
-    const Real shift_u = num::load<Real>(su), rot_c = num::load<Real>(rc),
-               rot_s = num::load<Real>(rs);
+    const Real shift_u = num::load<Real>(su);
+    Real rot_s, rot_c;
+    num::sin_cos(num::load<Real>(sr) * Real(S(two_pi)), &rot_s, &rot_c);
 
     // phi_k by rotation with the golden angle, in double whatever the path, so that both paths
     // take the same lattice.

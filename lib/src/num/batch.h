@@ -92,6 +92,12 @@ inline xsimd::batch<float, A> pow(const xsimd::batch<float, A>& x,
     return xsimd::pow(x, y);
 }
 template <class A>
+inline void sin_cos(const xsimd::batch<float, A>& x, xsimd::batch<float, A>* s,
+                    xsimd::batch<float, A>* c) {
+    const auto sc = xsimd::sincos(x);
+    *s = sc.first, *c = sc.second;
+}
+template <class A>
 inline xsimd::batch<float, A> min(const xsimd::batch<float, A>& a,
                                   const xsimd::batch<float, A>& b) {
     return xsimd::min(a, b);

@@ -46,6 +46,9 @@ inline double floor(double x) { return std::floor(x); }
 inline float floor(float x) { return std::floor(x); }
 inline double pow(double x, double y) { return std::pow(x, y); }
 inline float pow(float x, float y) { return std::pow(x, y); }
+/// Sine and cosine of x (radians) at once.
+inline void sin_cos(double x, double* s, double* c) { *s = std::sin(x), *c = std::cos(x); }
+inline void sin_cos(float x, float* s, float* c) { *s = std::sin(x), *c = std::cos(x); }
 inline double min(double a, double b) { return a < b ? a : b; }
 inline float min(float a, float b) { return a < b ? a : b; }
 inline double max(double a, double b) { return a > b ? a : b; }
