@@ -269,9 +269,10 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             Real vis = zero;
             const M rays = from_mesh ? (lit & !mesh_lanes) : lit;
             if (cx.params.light_samples && num::any(rays)) {
-                vis = area_light_visibility(g, cx.params, Vec3<S>(S(light.position.x),
-                      S(light.position.y), S(light.position.z)), li, ray.depth, P, ng, ns, pixel,
-                      offset, rays, &cx.stats.shadow_rays);
+                const Vec3<S> centre(S(light.position.x), S(light.position.y),
+                                     S(light.position.z));
+                vis = area_light_visibility(g, cx.params, centre, li, ray.depth, P, ng, ns,
+                                            pixel, offset, rays, &cx.stats.shadow_rays);
             } else if (num::any(rays)) {
                 const Vec3<Real> so = offset_origin(P, ng, l, offset);
                 const Real sdist = length(Vec3<Real>(Vec3<S>(S(light.position.x),
