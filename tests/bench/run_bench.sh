@@ -19,7 +19,9 @@ run() {  # run NAME ARGS...: one program, its Markdown on stdout and in OUT/NAME
 }
 
 run lmm-bench --csv "$out/lmm-bench" "$@"
-sections=(lmm-bench)
+run lmm-sweep --csv "$out/lmm-sweep" "$@"
+
+sections=(lmm-bench lmm-sweep)
 # Peers (Embree 3, POV-Ray): built only where Embree is installed.
 if [ -x "$build/lmm-peers" ]; then
     run lmm-peers --out "$out/lmm-peers" "$@"
