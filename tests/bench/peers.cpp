@@ -338,6 +338,7 @@ double time_at_error(const std::vector<SoftPoint>& pts, double e, std::string* w
 
 struct SoftResult {
     std::vector<float> truth, embree16, lmm_default;  // images for the side-by-side sheet
+    double truths_rmse = 0;  // lmm's area-light image at the truth's N against the truth
     double lmm_best_ms = 0, lmm_best_rmse = 0;
 };
 
@@ -348,7 +349,8 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
     t.title = "2a. Soft shadows by area-light sampling with Embree, fig1.nff " +
               std::to_string(W) + "x" + std::to_string(H) + ", light radius " + fmt("%.2g", R);
     t.header = {"N", "threads", "Embree 1-ray ms", "Embree 16-packet ms", "shadow rays",
-                "RMSE vs truth", "PSNR dB"};
+                "RMSE vs truth", "PSNR dB", "lmm area-light ms", "lmm area-light RMSE",
+                "lmm / Embree area-light speed"};
     const nff::NffScene nffs = load("fig1.nff", W, H);
     const SceneDesc sd = nffs.desc();
     EmbreeScene es;
@@ -369,6 +371,18 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
         std::string err;
         img::write_png(opt.out + "/soft_truth.png", int(W), int(H), f.rgb.data(), &err);
         img::write_pfm(opt.out + "/soft_truth.pfm", int(W), int(H), f.rgb.data(), &err);
+    }
+    // Cross-check: lmm's own area-light sampling (section 1; golden-ratio lattice per point)
+    // with as many samples, against this truth.
+    {
+        host::JobOptions lo = job(Method::rrta, Path::simd, all);
+        lo.max_depth = 1, lo.light_radius = R, lo.light_samples = uint32_t(truth_n);
+        host::Prepared p;
+        prepare_or_die(sd, lo, &p);
+        host::Frame f;
+        std::fprintf(stderr, "soft shadows: lmm area-light truth, %d samples per point\n", truth_n);
+        render_or_die(sd, p, lo, &f);
+        res->truths_rmse = img::compare_images(f.rgb.data(), res->truth.data(), pixels).rmse;
     }
     const std::vector<int> ns =
         opt.quick ? std::vector<int>{1, 4, 16, 64} : std::vector<int>{1, 4, 16, 64, 256};
@@ -437,15 +451,38 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                                                        cpu};
                         }});
     }
+    // lmm's area-light sampling at the same N (section 1's kernel), for a rays/s comparison of
+    // incoherent shadow rays: same scene, same threads, same sample counts.
+    std::vector<double> al_rmse(ns.size());
+    const size_t al_base = cfgs.size();
+    for (size_t i = 0; i < ns.size(); ++i) {
+        host::JobOptions lo = job(Method::rrta, Path::simd, all);
+        lo.max_depth = 1, lo.light_radius = R, lo.light_samples = uint32_t(ns[i]);
+        cfgs.push_back({"soft lmm area-light N=" + std::to_string(ns[i]), [&, lo, i]() {
+                            host::Prepared p;
+                            prepare_or_die(sd, lo, &p);  // grid only; excluded from the time
+                            host::Frame f;
+                            const double c0 = process_cpu_ms();
+                            render_or_die(sd, p, lo, &f);
+                            const double cpu = process_cpu_ms() - c0;
+                            al_rmse[i] = img::compare_images(f.rgb.data(), res->truth.data(),
+                                                             pixels).rmse;
+                            return std::vector<double>{f.render_ms, cpu};
+                        }});
+    }
     const auto med = measure("soft shadows fig1", cfgs, std::max(3, opt.reps));
     std::vector<SoftPoint> best, best_cpu;  // the faster Embree mode per N
     for (size_t i = 0; i < ns.size(); ++i) {
         const double e1 = med[2 * i][0], e16 = med[2 * i + 1][0];
         best.push_back({ns[i], std::min(e1, e16), rmse[i]});
         best_cpu.push_back({ns[i], std::min(med[2 * i][1], med[2 * i + 1][1]), rmse[i]});
+        const double al = med[al_base + i][0];
         t.rows.push_back({std::to_string(ns[i]), std::to_string(all), fmt("%.1f", e1),
                           fmt("%.1f", e16), fmt_u(srays[i]), fmt("%.5f", rmse[i]),
-                          fmt("%.2f", psnr[i])});
+                          fmt("%.2f", psnr[i]), fmt("%.1f", al), fmt("%.5f", al_rmse[i]),
+                          fmt("%.2f", std::min(e1, e16) / al)});
+        if (ns[i] == 64)
+            ratios->push_back({"area-light N=64 vs Embree", std::min(e1, e16) / al, 3});
     }
     t.notes = {
         "Ground truth: this Embree renderer with " + std::to_string(truth_n) +
@@ -455,7 +492,13 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
             "sphere subtends, n x n strata, N = n^2; V_R = mean of the product of T along each "
             "sample ray; Omega and the n.l > 0 test from the centre). RMSE over all channels of "
             "the linear image (SPEC 5). Both modes compute the same image; its error is listed "
-            "once."};
+            "once.",
+        "lmm area-light: lmm's own sampling (RenderParams::light_radius/light_samples, section "
+        "1: golden-ratio lattice over the same cone, shifted per point; samples below the "
+        "tangent plane count as blocked), simd path, RRTA max_depth = 1, same threads; time = "
+        "render (grid build excluded). Its image with " + std::to_string(truth_n) +
+            " samples differs from this truth by RMSE " + fmt("%.5f", res->truths_rmse) +
+            " (two estimators of the same V_R). Speed = faster Embree mode ms / lmm ms."};
 
     lmm_table->id = "soft_lmm";
     lmm_table->title = "2b. LMM soft shadows vs the same truth, and Embree's time at equal error";
