@@ -482,7 +482,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
                           fmt("%.2f", psnr[i]), fmt("%.1f", al), fmt("%.5f", al_rmse[i]),
                           fmt("%.2f", std::min(e1, e16) / al)});
         if (ns[i] == 64)
-            ratios->push_back({"area-light N=64 vs Embree", std::min(e1, e16) / al, 3});
+            ratios->push_back({"area light N=64", std::min(e1, e16) / al, 3});
     }
     t.notes = {
         "Ground truth: this Embree renderer with " + std::to_string(truth_n) +
@@ -524,7 +524,7 @@ Table table_soft(const Options& opt, uint32_t W, uint32_t H, float R, int truth_
              fmt("%.2f", ratio_cpu),
              ratio >= 10 ? "met" : "missed by " + fmt("%.1fx", 10 / ratio)});
     }
-    ratios->push_back({"soft vs Embree", best_ratio, 3});
+    ratios->push_back({"LMM, equal error", best_ratio, 3});
     lmm_table->notes = {
         "LMM: lmm simd path, max_depth = 1, all threads; frame = light_mesh_init + "
         "light_mesh_compute + render (grid build excluded, as on the Embree side the BVH "
@@ -611,7 +611,7 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
                           fmt("%.1f", soft.lmm_best_ms),
                           fmt("%.5f", soft.lmm_best_rmse), fmt("%.2f", ratio)});
         if (runs[i].grid == 8)
-            ratios->push_back({"soft vs POV 8x8 " + thread_label(runs[i].threads), ratio, 4});
+            ratios->push_back({"LMM vs 8x8 " + thread_label(runs[i].threads), ratio, 4});
         if (runs[i].threads == all)
             curve.push_back({runs[i].grid * runs[i].grid, med[i][1], e.rmse});
     }
@@ -622,7 +622,7 @@ Table table_pov(const Options& opt, uint32_t W, uint32_t H, float R, const SoftR
                       fmt("%.5f", soft.lmm_best_rmse) + " (" + where + ")",
                       fmt("%.1f", soft.lmm_best_ms), fmt("%.5f", soft.lmm_best_rmse),
                       fmt("%.2f", at / soft.lmm_best_ms)});
-    ratios->push_back({"soft vs POV equal error", at / soft.lmm_best_ms, 4});
+    ratios->push_back({"LMM, equal error ", at / soft.lmm_best_ms, 4});
     t.notes = {
         "Images: soft_sheet.png = truth, Embree N = 16 (top); LMM h = 0.15, kI = 2, POV-Ray "
         "8x8 (bottom).",
