@@ -3,7 +3,7 @@
 // same shading) and POV-Ray (area light). Markdown on stdout, CSV, images and charts in --out.
 // Every time is the median over --reps alternating repetitions after a warm-up (measure()).
 //
-//   lmm-peers [--reps N] [--quick] [--out DIR]
+//   lmm-peers [--reps N] [--quick] [--out DIR] [--scene FILE]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
