@@ -662,10 +662,13 @@ void write_ratio_chart(const Options& opt, const std::vector<Ratio>& ratios, Tab
         std::fprintf(f, "\"%s\" %.4f %d\n", r.label.c_str(), r.value, r.group);
     }
     std::fclose(f);
-    t->notes = {"Eye + shadow rows: lmm Mrays/s over the better Embree mode (table 1). Whitted: "
-                "best Embree frame ms over lmm ms. Soft: Embree ms at lmm's error over lmm's "
-                "frame ms (table 2b, best h, kI). POV-Ray: POV ms over lmm's frame ms. Chart: "
-                "ratios.png (tests/bench/plots/peers_ratios.gp)."};
+    t->notes = {"Scene rows: eye + shadow rays, lmm Mrays/s over the better Embree mode (table "
+                "1). Whitted: best Embree frame ms over lmm ms (table 1c). Area light N=64: "
+                "Embree's faster mode ms over lmm's area-light kernel ms at 64 samples (table "
+                "2a). LMM, equal error: Embree ms at LMM's RMSE over LMM's frame ms (table 2b, "
+                "best h, kI). LMM vs 8x8 / equal error: POV-Ray's own ms (8x8 grid / cheapest "
+                "grid) over LMM's frame ms (table 3). Chart: ratios.png "
+                "(tests/bench/plots/peers_ratios.gp)."};
 }
 
 }  // namespace
