@@ -61,7 +61,9 @@ template <class A>
 inline uint32_t bits(const xsimd::batch_bool<float, A>& m) {
     using Reg = typename xsimd::batch_bool<float, A>::register_type;
     constexpr int n = static_cast<int>(xsimd::batch_bool<float, A>::size);
-    if constexpr (std::is_integral<Reg>::value) {
+    // Asked of the architecture, not of Reg: a vector register type as a template argument
+    // (std::is_integral<__m256>) drops its attributes, which GCC warns about.
+    if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
         return static_cast<uint32_t>(static_cast<Reg>(m));
 #if defined(__AVX__)
     } else if constexpr (sizeof(Reg) == 32) {
