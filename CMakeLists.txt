@@ -97,4 +97,7 @@ if(LMM_BENCH_MAINS)
         target_compile_options(lmm-${name} PRIVATE ${LMM_HOST_WARN})
         target_link_libraries(lmm-${name} PRIVATE lmm_bench_common)
     endforeach()
+    # Helper sources of one benchmark program live in tests/bench/<name>/.
+    file(GLOB LMM_SCALING_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/scaling/*.cpp")
+    target_sources(lmm-scaling PRIVATE ${LMM_SCALING_SRC})
 endif()

@@ -33,7 +33,9 @@ LIB_OBJ   := $(LIB_SRC:%.cpp=$(BUILD)/%.o)
 HOST_OBJ  := $(HOST_SRC:%.cpp=$(BUILD)/%.o)
 TEST_OBJ  := $(TEST_SRC:%.cpp=$(BUILD)/%.o)
 BENCH_COMMON_OBJ := $(BENCH_COMMON_SRC:%.cpp=$(BUILD)/%.o)
-BENCH_OBJ := $(BENCH_MAIN_SRC:%.cpp=$(BUILD)/%.o) $(BENCH_COMMON_OBJ)
+# Helper sources of one benchmark program live in tests/bench/<name>/.
+SCALING_OBJ := $(patsubst %.cpp,$(BUILD)/%.o,$(wildcard tests/bench/scaling/*.cpp))
+BENCH_OBJ := $(BENCH_MAIN_SRC:%.cpp=$(BUILD)/%.o) $(BENCH_COMMON_OBJ) $(SCALING_OBJ)
 
 LIBLMM    := $(BUILD)/liblmm.a
 LIBHOST   := $(BUILD)/liblmm_host.a
@@ -91,6 +93,7 @@ $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 # BENCH_LIBS_<name>: extra libraries of benchmark <name> (e.g. a peer renderer).
 $(BUILD)/lmm-%: $(BUILD)/tests/bench/%.o $(BENCH_COMMON_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread $(BENCH_LIBS_$*) -o $@
+$(BUILD)/lmm-scaling: $(SCALING_OBJ)
 
 clean:
 	rm -rf $(BUILD)

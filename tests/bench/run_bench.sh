@@ -19,8 +19,9 @@ run() {  # run NAME ARGS...: one program, its Markdown on stdout and in OUT/NAME
 }
 
 run lmm-bench --csv "$out/lmm-bench" "$@"
+run lmm-scaling --out "$out/lmm-scaling" "$@"
 
-sections=(lmm-bench)
+sections=(lmm-bench lmm-scaling)
 {
     for s in "${sections[@]}"; do cat "$out/$s.md"; echo; done
 } >"$out/summary.md"
