@@ -46,8 +46,8 @@ struct Settings {
     int reps = 3;
     bool quick = false;
     std::string out = "out/bench/lmm-scaling";
-    int timing_views = 4;  // orbit positions each sweep point is timed at
-    int target_frames = orbit_frames;
+    int timing_views = 2;    // orbit cameras each sweep point is timed at
+    int target_frames = 20;  // orbit cameras the target is timed at (of orbit_frames)
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -74,6 +74,7 @@ struct Result {
 
 struct Sweep {
     std::string id, title, x_name;
+    std::vector<int> threads = thread_counts();
     std::vector<std::string> extra_header;
     std::vector<Point> points;
     std::vector<std::vector<Result>> results;  // [thread index][point]
@@ -179,7 +180,7 @@ host::JobOptions lmm_job(int threads) {
 }
 
 void run_sweep(Sweep* sw, const Settings& st) {
-    const std::vector<int> threads = thread_counts();
+    const std::vector<int>& threads = sw->threads;
     const size_t n = sw->points.size();
     std::vector<SceneDesc> descs(n);
     std::vector<std::vector<SceneDesc>> views(n);
@@ -272,7 +273,7 @@ Table sweep_table(const Sweep& sw) {
     t.header = {sw.x_name,        "threads",          "RRTA ms",       "LMM build ms",
                 "LMM render ms",  "LMM per-frame ms", "LMM reused ms", "per-frame / RRTA",
                 "reused / RRTA",  "CPU: per-frame / RRTA", "CPU: reused / RRTA"};
-    const std::vector<int> threads = thread_counts();
+    const std::vector<int>& threads = sw.threads;
     for (size_t ti = 0; ti < threads.size(); ++ti)
         for (size_t i = 0; i < sw.points.size(); ++i) {
             const Result& r = sw.results[ti][i];
@@ -298,7 +299,7 @@ Table sweep_csv(const Sweep& sw) {
                 "lmm_shadow_rays", "lmm_points",  "lmm_node_tests",   "mesh_nodes",
                 "mesh_bytes"};
     for (const std::string& e : sw.extra_header) t.header.push_back(e);
-    const std::vector<int> threads = thread_counts();
+    const std::vector<int>& threads = sw.threads;
     for (size_t ti = 0; ti < threads.size(); ++ti)
         for (size_t i = 0; i < sw.points.size(); ++i) {
             const Result& r = sw.results[ti][i];
@@ -322,7 +323,7 @@ void report_sweep(Sweep* sw, const Settings& st, const std::string& unit,
                   std::vector<std::string> notes) {
     run_sweep(sw, st);
     Table t = sweep_table(*sw);
-    const std::vector<int> threads = thread_counts();
+    const std::vector<int>& threads = sw->threads;
     t.notes.push_back("Crossovers (LMM frame = RRTA frame):");
     t.notes.push_back("");
     for (size_t ti = 0; ti < threads.size(); ++ti) {
@@ -394,7 +395,10 @@ Sweep crowd_sweep(const Settings& st, Crowd kind) {
                " on fig1's floor, " + size_str(fig1) + ", fig1's light";
     const std::vector<uint32_t> counts =
         st.quick ? std::vector<uint32_t>{10, 1000, 100000}
-                 : std::vector<uint32_t>{10, 30, 100, 300, 1000, 3000, 10000, 30000, 100000};
+                 : std::vector<uint32_t>{10, 100, 1000, 10000, 100000};
+    // One thread only: the large scenes' builds (about a second each at 100 000) would take
+    // the run past its time budget with a second thread count.
+    sw.threads = {1};
     for (uint32_t c : counts) {
         Point p;
         double size = 0;
@@ -609,12 +613,11 @@ Table target_table(const Settings& st) {
             fmt("%.2f", res[1].render / res[0].render) + "x the 1-light render).",
         "",
         "The light mesh is built once per repetition and reused for " +
-            std::to_string(st.target_frames) + " cameras " +
-            (st.target_frames == orbit_frames ? std::string("(the whole orbit)")
-                                              : "evenly spaced on the " +
-                                                    std::to_string(orbit_frames) +
-                                                    "-camera orbit (--quick)") +
-            "; render = mean over them; frame = build / 100 + render. Medians over " +
+            std::to_string(st.target_frames) + " cameras evenly spaced on the " +
+            std::to_string(orbit_frames) + "-camera orbit (every " +
+            std::to_string(orbit_frames / st.target_frames) +
+            "th, to keep the run short; the build is still shared by " +
+            std::to_string(orbit_frames) + " frames)""; render = mean over them; frame = build / 100 + render. Medians over " +
             std::to_string(st.reps) + " orbits each, 1 and 64 lights alternating. Lights on the "
             "ring of sweep (a), each 1/n of fig1's intensity. CPU = CPU time of the rendering "
             "thread (load on the machine does not count in it)."};

@@ -43,11 +43,13 @@ do for [sweep in "lights primitives_spheres primitives_mesh resolution"] {
         set title "(a) RRTA vs LMM frame time as lights grow"
     }
     if (sweep eq "primitives_spheres") {
+        set xrange [7:150000]
         set format x "10^{%T}"
         set xlabel "random spheres on fig1's floor (+ 6 floor polygons), log scale"
         set title "(b) RRTA vs LMM frame time as primitives grow: spheres"
     }
     if (sweep eq "primitives_mesh") {
+        set xrange [7:150000]
         set format x "10^{%T}"
         set xlabel "triangles of the height-field mesh (+ 6 floor polygons), log scale"
         set title "(b) RRTA vs LMM frame time as primitives grow: triangle mesh"
@@ -57,11 +59,12 @@ do for [sweep in "lights primitives_spheres primitives_mesh resolution"] {
         set xlabel "image size (million pixels, log scale; 160x120 ... 1920x1080, fig1.nff)"
         set title "(c) RRTA vs LMM frame time as pixels grow"
     }
+    # Sweeps timed with 1 thread only have no second set of curves.
     plot f using 1:(sel(1, 4)) skip 1 with linespoints ls 1 title "RRTA, 1 thread", \
          f using 1:(sel(1, 7)) skip 1 with linespoints ls 2 title "LMM, mesh built per frame, 1 thread", \
          f using 1:(sel(1, 8)) skip 1 with linespoints ls 3 title "LMM, mesh reused (static), 1 thread", \
-         f using 1:(sel(n, 4)) skip 1 with linespoints ls 4 title sprintf("RRTA, %d threads", n), \
-         f using 1:(sel(n, 7)) skip 1 with linespoints ls 5 title sprintf("LMM per frame, %d threads", n), \
-         f using 1:(sel(n, 8)) skip 1 with linespoints ls 6 title sprintf("LMM reused, %d threads", n)
+         for [k = 1:(n > 1 ? 1 : 0)] f using 1:(sel(n, 4)) skip 1 with linespoints ls 4 title sprintf("RRTA, %d threads", n), \
+         for [k = 1:(n > 1 ? 1 : 0)] f using 1:(sel(n, 7)) skip 1 with linespoints ls 5 title sprintf("LMM per frame, %d threads", n), \
+         for [k = 1:(n > 1 ? 1 : 0)] f using 1:(sel(n, 8)) skip 1 with linespoints ls 6 title sprintf("LMM reused, %d threads", n)
     unset output
 }
