@@ -7,7 +7,7 @@
 // Every number is a median over --reps repetitions after one warm-up run, the configurations
 // of one sweep run alternately (A B C ... A B C ...) so that machine noise hits them alike.
 //
-//   lmm-scaling [--reps N] [--quick] [--out DIR]
+//   lmm-scaling [--reps N] [--quick] [--out DIR] [--more-lights] [--only-lights]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,10 +28,12 @@ using namespace lmm::bench;
 using namespace lmm::bench::scaling;
 
 const char* usage =
-    "usage: lmm-scaling [--reps N] [--quick] [--out DIR]\n"
-    "  --reps N   repetitions per configuration, median reported (default 3)\n"
-    "  --quick    fewer points, smaller images and views, for a check under a minute\n"
-    "  --out DIR  CSV files and PNG charts (default out/bench/lmm-scaling)\n"
+    "usage: lmm-scaling [--reps N] [--quick] [--out DIR] [--more-lights] [--only-lights]\n"
+    "  --reps N       repetitions per configuration, median reported (default 3)\n"
+    "  --quick        fewer points, smaller images and views, for a check under a minute\n"
+    "  --out DIR      CSV files and PNG charts (default out/bench/lmm-scaling)\n"
+    "  --more-lights  sweep (a) on to 128 and 256 lights, past the issue's range\n"
+    "  --only-lights  run sweep (a) alone (no other sweeps, target or checks)\n"
     "Scenes come from $LMM_SOURCE_DIR/demo/scenes/ (default: ./demo/scenes/); the chart\n"
     "script is $LMM_SOURCE_DIR/tests/bench/plots/scaling.gp.\n";
 
@@ -48,6 +50,8 @@ struct Settings {
     std::string out = "out/bench/lmm-scaling";
     int timing_views = 2;    // orbit cameras each sweep point is timed at
     int target_frames = 20;  // orbit cameras the target is timed at (of orbit_frames)
+    bool more_lights = false;  // sweep (a) on to 128 and 256 lights (past the range)
+    bool only_lights = false;  // sweep (a) alone
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -352,8 +356,9 @@ std::string views_note(const Settings& st) {
     return "Each point is timed at " + std::to_string(st.timing_views) + " of the " +
            std::to_string(orbit_frames) +
            " orbit cameras (evenly spaced; the first is the scene's own) and the render times "
-           "are their mean. RRTA ms = render. LMM build = light_mesh_init + light_mesh_compute "
-           "(compute on the row's threads). LMM per-frame = build + render (a dynamic scene "
+           "are their mean. RRTA ms = render. LMM build = light_mesh_required_bytes + "
+           "light_mesh_init (one thread; both walk the node set) + light_mesh_compute (on the "
+           "row's threads), over the grid built beforehand. LMM per-frame = build + render (a dynamic scene "
            "builds the mesh for every frame); LMM reused = build / " +
            std::to_string(orbit_frames) +
            " + render (a static scene builds it once for an orbit of " +
@@ -371,8 +376,9 @@ Sweep lights_sweep(const Settings& st) {
     sw.x_name = "lights";
     const nff::NffScene fig1 = st.quick ? load("fig1.nff", 320, 240) : load("fig1.nff");
     sw.title = "(a) Lights on a ring above fig1.nff, " + size_str(fig1);
-    const std::vector<int> counts =
+    std::vector<int> counts =
         st.quick ? std::vector<int>{1, 8, 64} : std::vector<int>{1, 2, 4, 8, 16, 32, 64};
+    if (st.more_lights) counts.insert(counts.end(), {128, 256});
     for (int c : counts) {
         Point p;
         p.label = std::to_string(c);
@@ -658,6 +664,10 @@ int main(int argc, char** argv) {
                 die("--reps needs a whole number in [1, 1000]");
             reps_given = true;
             ++i;
+        } else if (a == "--more-lights") {
+            st.more_lights = true;
+        } else if (a == "--only-lights") {
+            st.only_lights = true;
         } else if (a == "--out") {
             if (i + 1 >= argc) die("--out needs a directory");
             st.out = argv[++i];
@@ -686,6 +696,10 @@ int main(int argc, char** argv) {
                       " above the centre of the scene's bounding box (y = 7.75; fig1's light is "
                       "at y = 8); one light sits on the ring too."});
 
+    if (st.only_lights) {
+        draw_charts(st.out);
+        return 0;
+    }
     for (Crowd kind : {Crowd::spheres, Crowd::mesh}) {
         Sweep sw = crowd_sweep(st, kind);
         const std::string sizes =
