@@ -9,6 +9,7 @@
 //
 //   lmm-scaling [--reps N] [--quick] [--out DIR] [--more-lights] [--only-lights]
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -125,7 +126,7 @@ MeshTimes build_mesh(const SceneDesc& scene, const host::Prepared& grid, int thr
         Status::ok)
         die(std::string("light mesh init: ") + d.message);
     const double w1 = wall_ms();
-    bool ok = true;
+    std::atomic<bool> ok{true};  // written by the workers
     host::parallel_chunks(out->mesh.brick_count, 64, threads, [&](uint32_t b, uint32_t e, int) {
         Diagnostic dd;
         if (light_mesh_compute(scene, grid.grid, out->mesh, Path::simd, b, e, &dd) != Status::ok)
@@ -607,23 +608,27 @@ Table target_table(const Settings& st) {
                           fmt("%.2f", r.build_cpu), fmt("%.2f", r.render_cpu),
                           fmt("%.2f", r.frame_cpu), fmt("%.2f", r.frame_cpu / res[0].frame_cpu)});
     }
-    const double ratio = res[1].frame / res[0].frame, ratio_cpu = res[1].frame_cpu / res[0].frame_cpu;
+    // The verdict goes by CPU time: on this shared machine the wall clock of one thread
+    // mostly measures the other work; the wall-clock ratio is given beside it.
+    const double ratio = res[1].frame_cpu / res[0].frame_cpu, ratio_wall = res[1].frame / res[0].frame;
     const std::string verdict =
         ratio <= 2 ? "**Target met**: 64 lights cost " + fmt("%.2f", ratio) + "x one light (<= 2)"
                    : "**Target missed by " + fmt("%.2fx", ratio / 2) + "**: 64 lights cost " +
                          fmt("%.2f", ratio) + "x one light (target <= 2)";
     t.notes = {
-        verdict + "; by CPU time " + fmt("%.2f", ratio_cpu) + "x. Of the 64-light frame, " +
-            fmt("%.2f", res[1].build / orbit_frames) + " ms is the build's share and " +
-            fmt("%.2f", res[1].render) + " ms the render (" +
-            fmt("%.2f", res[1].render / res[0].render) + "x the 1-light render).",
+        verdict + " in CPU time; " + fmt("%.2f", ratio_wall) + "x in wall-clock time. Of the "
+            "64-light frame (CPU time), " + fmt("%.2f", res[1].build_cpu / orbit_frames) +
+            " ms is the build's share and " + fmt("%.2f", res[1].render_cpu) +
+            " ms the render (" + fmt("%.2f", res[1].render_cpu / res[0].render_cpu) +
+            "x the 1-light render).",
         "",
         "The light mesh is built once per repetition and reused for " +
             std::to_string(st.target_frames) + " cameras evenly spaced on the " +
             std::to_string(orbit_frames) + "-camera orbit (every " +
             std::to_string(orbit_frames / st.target_frames) +
             "th, to keep the run short; the build is still shared by " +
-            std::to_string(orbit_frames) + " frames)""; render = mean over them; frame = build / 100 + render. Medians over " +
+            std::to_string(orbit_frames) + " frames); render = mean over them; frame = build / " +
+            std::to_string(orbit_frames) + " + render. Medians over " +
             std::to_string(st.reps) + " orbits each, 1 and 64 lights alternating. Lights on the "
             "ring of sweep (a), each 1/n of fig1's intensity. CPU = CPU time of the rendering "
             "thread (load on the machine does not count in it)."};

@@ -2,7 +2,10 @@
 # lights, primitives and image size. Reads DIR/<sweep>.csv, writes DIR/<sweep>.png.
 #   gnuplot -e "dir='OUT/lmm-scaling'" tests/bench/plots/scaling.gp
 # CSV columns: 1 x, 2 label, 3 threads, 4 rrta_ms, 5 lmm_build_ms, 6 lmm_render_ms,
-# 7 lmm_frame_ms, 8 lmm_reused_ms (rows of 1 thread first, then all threads).
+# 7 lmm_frame_ms, 8 lmm_reused_ms (wall clock), 9 rrta_cpu_ms, 12 lmm_frame_cpu_ms,
+# 13 lmm_reused_cpu_ms (CPU time, 1-thread rows only); rows of 1 thread first.
+# 1 thread is drawn in CPU time: on the shared 2-vCPU machine the wall clock of one thread
+# mostly measures the other work. All threads can only be drawn in wall-clock time.
 if (!exists("dir")) dir = "out/bench/lmm-scaling"
 if (strstrt(GPVAL_TERMINALS, "pngcairo") > 0) {
     set terminal pngcairo size 1100,520 font "sans,11" linewidth 1.5
@@ -65,16 +68,16 @@ do for [sweep in "lights primitives_spheres primitives_mesh resolution"] {
         set title "(c) RRTA vs LMM frame time as pixels grow"
     }
     if (n > 1) {
-        plot f using 1:(sel(1, 4)) skip 1 with linespoints ls 1 title "RRTA, 1 thread", \
-             f using 1:(sel(1, 7)) skip 1 with linespoints ls 2 title "LMM, mesh built per frame, 1 thread", \
-             f using 1:(sel(1, 8)) skip 1 with linespoints ls 3 title "LMM, mesh reused (static), 1 thread", \
-             f using 1:(sel(n, 4)) skip 1 with linespoints ls 4 title sprintf("RRTA, %d threads", n), \
+        plot f using 1:(sel(1, 9)) skip 1 with linespoints ls 1 title "RRTA, 1 thread (CPU time)", \
+             f using 1:(sel(1, 12)) skip 1 with linespoints ls 2 title "LMM, mesh built per frame, 1 thread", \
+             f using 1:(sel(1, 13)) skip 1 with linespoints ls 3 title "LMM, mesh reused (static), 1 thread", \
+             f using 1:(sel(n, 4)) skip 1 with linespoints ls 4 title sprintf("RRTA, %d threads (wall clock)", n), \
              f using 1:(sel(n, 7)) skip 1 with linespoints ls 5 title sprintf("LMM per frame, %d threads", n), \
              f using 1:(sel(n, 8)) skip 1 with linespoints ls 6 title sprintf("LMM reused, %d threads", n)
     } else {  # timed with 1 thread only
-        plot f using 1:(sel(1, 4)) skip 1 with linespoints ls 1 title "RRTA, 1 thread", \
-             f using 1:(sel(1, 7)) skip 1 with linespoints ls 2 title "LMM, mesh built per frame, 1 thread", \
-             f using 1:(sel(1, 8)) skip 1 with linespoints ls 3 title "LMM, mesh reused (static), 1 thread"
+        plot f using 1:(sel(1, 9)) skip 1 with linespoints ls 1 title "RRTA, 1 thread (CPU time)", \
+             f using 1:(sel(1, 12)) skip 1 with linespoints ls 2 title "LMM, mesh built per frame, 1 thread", \
+             f using 1:(sel(1, 13)) skip 1 with linespoints ls 3 title "LMM, mesh reused (static), 1 thread"
     }
     unset output
 }
@@ -87,6 +90,7 @@ if (strstrt(GPVAL_TERMINALS, "pngcairo") > 0) {
 }
 unset title
 set multiplot layout 2,2 title "LMM frame time / RRTA frame time, 1 thread (below 1: LMM faster)"
+set style line 7 lc rgb "#1f77b4" lw 1 dt 3 pt 8 ps 0.8
 set key inside top right box opaque samplen 2 spacing 1.0 font ",9" title ""
 set ylabel "LMM / RRTA"
 set logscale y
@@ -104,7 +108,7 @@ do for [sweep in "lights primitives_spheres primitives_mesh resolution"] {
         set logscale x 2
         set xrange [0.85:max_x(f) * 1.17]
         set xtics (1, 2, 4, 8, 16, 32, 64, 128, 256)
-        set xlabel "(a) point lights, fig1.nff 640x480"
+        set xlabel "(a) point lights on a ring above fig1.nff"
     }
     if (sweep eq "primitives_spheres") {
         set xrange [7:150000]
@@ -121,9 +125,9 @@ do for [sweep in "lights primitives_spheres primitives_mesh resolution"] {
         set xlabel "(c) million pixels, fig1.nff"
     }
     plot 1 with lines lc rgb "#888888" dt 3 notitle, \
-         f using 1:(r(7, 4)) skip 1 with linespoints ls 2 title "mesh built per frame", \
-         f using 1:(r(8, 4)) skip 1 with linespoints ls 3 title "mesh reused (static)", \
-         f using 1:(r(13, 9)) skip 1 with linespoints ls 6 title "mesh reused, CPU time"
+         f using 1:(r(12, 9)) skip 1 with linespoints ls 2 title "mesh built per frame (CPU time)", \
+         f using 1:(r(13, 9)) skip 1 with linespoints ls 3 title "mesh reused, static (CPU time)", \
+         f using 1:(r(8, 4)) skip 1 with linespoints ls 7 title "mesh reused (wall clock)"
 }
 unset multiplot
 unset output
