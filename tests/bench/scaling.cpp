@@ -259,7 +259,7 @@ std::string crossovers(const Sweep& sw, size_t ti, Series se, const std::string&
         const double lx0 = std::log(sw.points[i].x), lx1 = std::log(sw.points[i + 1].x);
         const double x = std::exp(lx0 + (lx1 - lx0) * q0 / (q0 - q1));
         found += std::string(found.empty() ? "" : "; ") +
-                 (q1 < 0 ? "LMM faster from about " : "LMM slower again from about ") +
+                 (q1 < 0 ? "LMM faster from about " : "LMM faster below, slower from about ") +
                  fmt(x < 10 ? "%.2g" : "%.3g", x) + unit;
     }
     if (!found.empty()) return found;
