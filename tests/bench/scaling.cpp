@@ -734,6 +734,8 @@ int main(int argc, char** argv) {
                          "field of view fixed (wider images see more at the sides). Crossovers "
                          "in million pixels."});
 
+    std::printf("## LMM / RRTA along each sweep\n\n![LMM / RRTA frame time, 1 thread, CPU time]"
+                "(lmm-scaling/ratios.png)\n\n");
     const Table target = target_table(st);
     print_markdown(target);
     if (!write_csv(st.out, target)) return 1;
