@@ -81,7 +81,7 @@ if(LMM_BUILD_TESTS AND LMM_TEST_SRC)
     enable_testing()
     add_test(NAME lmm-tests COMMAND lmm-tests WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}")
     set_tests_properties(lmm-tests PROPERTIES
-        ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>")
+        ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>;LMM_ARCHIVE=$<TARGET_FILE:lmm>")
 endif()
 
 if(LMM_BENCH_MAINS)

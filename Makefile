@@ -60,7 +60,7 @@ demo: setup
 
 test: setup
 	@$(MAKE) --no-print-directory $(TESTS) $(DEMO)
-	@LMM_DEMO=$(DEMO) $(TESTS)
+	@LMM_DEMO=$(DEMO) LMM_ARCHIVE=$(LIBLMM) $(TESTS)
 
 bench: setup
 	@bash $(SETUP) bench
@@ -94,6 +94,9 @@ $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 $(BUILD)/lmm-%: $(BUILD)/tests/bench/%.o $(BENCH_COMMON_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread $(BENCH_LIBS_$*) -o $@
 $(BUILD)/lmm-scaling: $(SCALING_OBJ)
+
+# Objects of the pattern-rule programs are kept (make would delete them as intermediates).
+.SECONDARY:
 
 clean:
 	rm -rf $(BUILD)

@@ -5,7 +5,7 @@
 //
 // malloc, calloc and realloc cannot be replaced portably (glibc allows it, other C libraries
 // do not), so direct C allocation is checked instead on the symbol table: the last test reads
-// `nm -C` of build-make/liblmm.a and fails on any undefined reference to malloc, calloc,
+// `nm -C` of liblmm.a ($LMM_ARCHIVE, default build-make/liblmm.a) and fails on any undefined reference to malloc, calloc,
 // realloc, operator new or __cxa_throw (the library is built with -fno-exceptions).
 #include <gtest/gtest.h>
 
@@ -180,9 +180,12 @@ TEST(NoAlloc, SpdSceneTetra) { check_scene("tetra.nff", 48, 48); }
 
 // The symbol table of the library archive: no C heap, no operator new, no exception throw.
 TEST(NoAlloc, ArchiveReferencesNoAllocatorOrThrow) {
-    const std::string archive = test::source_dir() + "/build-make/liblmm.a";
+    // The build that runs the tests names its archive (make and ctest set LMM_ARCHIVE).
+    const char* env = std::getenv("LMM_ARCHIVE");
+    const std::string archive =
+        env && *env ? std::string(env) : test::source_dir() + "/build-make/liblmm.a";
     if (FILE* f = std::fopen(archive.c_str(), "rb")) std::fclose(f);
-    else GTEST_SKIP() << archive << " not found (built by make)";
+    else GTEST_SKIP() << archive << " not found (set LMM_ARCHIVE to liblmm.a)";
     FILE* p = popen(("nm -C '" + archive + "' 2>/dev/null").c_str(), "r");
     if (!p) GTEST_SKIP() << "cannot run nm";
     std::string out;
