@@ -120,6 +120,46 @@ TEST(LmmFallback, NoNodeInFrontGivesExactlyRrta) {
     }
 }
 
+// An opaque sheet lying in the plane of the scene's bounding-box top face, between the light
+// and a floor: a shadow ray leaves the grid exactly where it crosses the sheet, and that
+// crossing must still count (it once fell between the last cell's span and the grid's exit,
+// 15 of 16 rays passed). Floor points well inside the shadow get the ambient term only, in
+// every method and path (LMM: more than r inside, so every node of D(P) is shadowed too).
+TEST(ShadowRays, SheetOnTheBoundingBoxFaceCastsItsShadow) {
+    test::SceneBuilder sb;
+    sb.material(kd, 0, 0, 1, colour);
+    sb.polygon({{-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4}}, 0);
+    sb.polygon({{-1, 2, -1}, {-1, 2, 1}, {1, 2, 1}, {1, 2, -1}}, 0);  // y = 2 = bbox top
+    sb.light({0, 10, 0});
+    sb.camera = Camera{{0, 1.5f, 3}, {0, 0, 0}, {0, 1, 0}, 60.0f, W, H};
+    const SceneDesc sc = sb.desc();
+    const detail::CameraFrame<double> cam = detail::camera_frame<double>(sc.camera);
+    const float h = 0.25f, ki = 2.0f;  // r = 0.5; the shadow's border is at |x|, |z| = 1.25
+    for (const Case& c : all_cases) {
+        host::Frame f;
+        ASSERT_TRUE(render(sc, c.method, c.path, h, ki, &f));
+        const double inside = c.method == Method::lmm ? 1.25 - 0.5 - 0.1 : 1.2;
+        size_t checked = 0, lit = 0;
+        for (uint32_t y = 0; y < H; ++y)
+            for (uint32_t x = 0; x < W; ++x) {
+                const double sx = (double(x) - cam.half_w) * cam.spacing;
+                const double sy = (cam.half_h - double(y)) * cam.spacing;
+                const Vec3<double> d = detail::normalize(cam.fwd + cam.right * sx + cam.up * sy);
+                if (d.y >= 0) continue;
+                const Vec3<double> P = cam.from + d * (-cam.from.y / d.y);
+                if (std::fabs(P.x) >= inside || std::fabs(P.z) >= inside) continue;
+                ++checked;
+                for (int k = 0; k < 3; ++k) {
+                    const double want = double(ambient) * kd * double((&colour.x)[k]);
+                    lit += std::fabs(double(f.rgb[(size_t(y) * W + x) * 3 + size_t(k)]) - want) >
+                           1e-6;
+                }
+            }
+        EXPECT_GT(checked, 500u) << c.name;
+        EXPECT_EQ(lit, 0u) << c.name << ": " << lit << " channels lit under the sheet";
+    }
+}
+
 // render_rows refuses each bad parameter with its Status and a message, and writes nothing.
 class RenderRowsArgs : public ::testing::Test {
 protected:

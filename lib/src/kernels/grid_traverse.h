@@ -98,6 +98,20 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
                 cz = num::lane(cell.z, first);
         const M same = active & (cell.x == Real(cx)) & (cell.y == Real(cy)) & (cell.z == Real(cz));
         const Real t_exit = num::min(num::min(t_next.x, t_next.y), num::min(t_next.z, t_out));
+        // The axis each lane steps along next, and whether that step leaves the grid (or the
+        // segment ends here): the lane's last cell. Its span reaches to t_max, so a crossing
+        // on the grid's exit face (a polygon on the scene's bounding box; t_next and t_out
+        // round differently) is counted there rather than lost between cells.
+        const M ax = (t_next.x <= t_next.y) & (t_next.x <= t_next.z);
+        const M ay = (!ax) & (t_next.y <= t_next.z);
+        const M az = (!ax) & (!ay);
+        const Vec3<Real> next(num::select(ax, cell.x + step.x, cell.x),
+                              num::select(ay, cell.y + step.y, cell.y),
+                              num::select(az, cell.z + step.z, cell.z));
+        const M next_outside = (next.x < zero) | (next.y < zero) | (next.z < zero) |
+                               (next.x > last.x) | (next.y > last.y) | (next.z > last.z);
+        const M last_cell = next_outside | (t_exit >= t_out);
+        const Real t_span = num::select(last_cell, t_max, t_exit);
 
         const uint32_t c = g.cell_index(int32_t(cx), int32_t(cy), int32_t(cz));
         const uint32_t k0 = g.cell_start[c], k1 = g.cell_start[c + 1];
@@ -124,7 +138,7 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
                     if (prim.lo.x > shi.x || prim.hi.x < slo.x || prim.lo.y > shi.y ||
                         prim.hi.y < slo.y || prim.lo.z > shi.z || prim.hi.z < slo.z)
                         continue;
-                    vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+                    vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_span);
                 }
             }
         }
@@ -132,27 +146,20 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
             for (uint32_t k = k0; k < k1; ++k) {
                 const uint32_t id = g.items[k];
                 const Prim<S>& prim = g.prims[id];
-                vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_exit);
+                vis.visit(intersect(prim, g.poly2d, o, d), prim, id, same, t_enter, t_span);
             }
 
         ++steps;
         lanes_served += uint32_t(__builtin_popcount(num::bits(same)));
-        const M finished = vis.done(t_exit) | (t_exit >= t_out);
+        const M finished = vis.done(t_exit) | last_cell;
         active = active & !(same & finished);
         const M adv = same & active;
-        const M ax = adv & (t_next.x <= t_next.y) & (t_next.x <= t_next.z);
-        const M ay = adv & !ax & (t_next.y <= t_next.z);
-        const M az = adv & !ax & !ay;
-        cell = Vec3<Real>(num::select(ax, cell.x + step.x, cell.x),
-                          num::select(ay, cell.y + step.y, cell.y),
-                          num::select(az, cell.z + step.z, cell.z));
-        t_next = Vec3<Real>(num::select(ax, t_next.x + t_delta.x, t_next.x),
-                            num::select(ay, t_next.y + t_delta.y, t_next.y),
-                            num::select(az, t_next.z + t_delta.z, t_next.z));
+        cell = Vec3<Real>(num::select(adv, next.x, cell.x), num::select(adv, next.y, cell.y),
+                          num::select(adv, next.z, cell.z));
+        t_next = Vec3<Real>(num::select(adv & ax, t_next.x + t_delta.x, t_next.x),
+                            num::select(adv & ay, t_next.y + t_delta.y, t_next.y),
+                            num::select(adv & az, t_next.z + t_delta.z, t_next.z));
         t_enter = num::select(adv, t_exit, t_enter);
-        const M outside = (cell.x < zero) | (cell.y < zero) | (cell.z < zero) |
-                          (cell.x > last.x) | (cell.y > last.y) | (cell.z > last.z);
-        active = active & !(adv & outside);
     }
 }
 
