@@ -142,6 +142,12 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         if (std::fabs(dot(nrm, mid) - off) > reach + reach_r) continue;
                     }
                     any = true;
+                    // A polygon's inside test depends on a node's u, v coordinates only: one
+                    // per (u, v) column of the brick (-1: not yet known).
+                    int8_t inside[16];
+                    std::memset(inside, -1, sizeof inside);
+                    const int ua = p.kind == prim_polygon ? int(p.b.y) : 0;
+                    const int va = p.kind == prim_polygon ? int(p.b.z) : 0;
                     for (int32_t k = n0[2]; k <= n1[2]; ++k)
                         for (int32_t j = n0[1]; j <= n1[1]; ++j)
                             for (int32_t i = n0[0]; i <= n1[0]; ++i) {
@@ -155,7 +161,16 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                     const S pd = std::fabs(dot(nrm, node) - off);
                                     if (pd > plane_r || (dm <= L.r && pd > plane_eps)) continue;
                                 }
-                                dmin[nb] = std::min(dmin[nb], distance_to_prim(g, s, p, node));
+                                S d;
+                                if (p.kind == prim_polygon) {
+                                    const int32_t at[3] = {i & 3, j & 3, k & 3};
+                                    int8_t& in = inside[at[ua] * 4 + at[va]];
+                                    if (in < 0) in = projects_inside_polygon(g, p, node) ? 1 : 0;
+                                    d = distance_to_polygon(s, p, node, in == 1);
+                                } else {
+                                    d = distance_to_prim(g, s, p, node);
+                                }
+                                dmin[nb] = std::min(dmin[nb], d);
                             }
                 }
             }

@@ -3,6 +3,7 @@
 // Polygon: the plane distance where the point projects inside, else the nearest edge.
 #pragma once
 #include <cmath>
+#include <limits>
 
 #include "geom/grid_data.h"
 #include "lmm/scene.h"
@@ -40,25 +41,36 @@ inline Vec3<S> polygon_vertex(const SceneDesc& s, const Prim<S>& p, uint32_t k) 
     return {S(v.x), S(v.y), S(v.z)};
 }
 
+/// Whether x projects inside polygon p (along its dominant normal axis). It depends on x's u
+/// and v coordinates only, so the light mesh build shares it among the nodes of a brick that
+/// differ in the dropped axis alone.
+template <class S>
+inline bool projects_inside_polygon(const GridData<S>& g, const Prim<S>& p, const Vec3<S>& x) {
+    return inside_polygon_2d(p, g.poly2d, axis_of(x, p.b.y), axis_of(x, p.b.z));
+}
+
+/// Distance to polygon p, given projects_inside_polygon(g, p, x).
+template <class S>
+inline S distance_to_polygon(const SceneDesc& s, const Prim<S>& p, const Vec3<S>& x,
+                             bool inside) {
+    if (inside) return std::fabs(dot(p.a, x) - p.b.x);
+    S best = std::numeric_limits<S>::max();
+    Vec3<S> prev = polygon_vertex(s, p, p.count - 1);
+    for (uint32_t k = 0; k < p.count; ++k) {
+        const Vec3<S> cur = polygon_vertex(s, p, k);
+        best = std::fmin(best, distance_to_segment(x, prev, cur));
+        prev = cur;
+    }
+    return best;
+}
+
 template <class S>
 inline S distance_to_prim(const GridData<S>& g, const SceneDesc& s, const Prim<S>& p,
                           const Vec3<S>& x) {
     switch (p.kind) {
         case prim_sphere: return std::fabs(length(x - p.a) - p.b.x);
         case prim_triangle: return distance_to_triangle(x, p.a, p.a + p.b, p.a + p.c);
-        case prim_polygon: {
-            const S plane = dot(p.a, x) - p.b.x;
-            const S u = axis_of(x, p.b.y), v = axis_of(x, p.b.z);
-            if (inside_polygon_2d(p, g.poly2d, u, v)) return std::fabs(plane);
-            S best = std::numeric_limits<S>::max();
-            Vec3<S> prev = polygon_vertex(s, p, p.count - 1);
-            for (uint32_t k = 0; k < p.count; ++k) {
-                const Vec3<S> cur = polygon_vertex(s, p, k);
-                best = std::fmin(best, distance_to_segment(x, prev, cur));
-                prev = cur;
-            }
-            return best;
-        }
+        case prim_polygon: return distance_to_polygon(s, p, x, projects_inside_polygon(g, p, x));
         default: {
             // Outside: distance to the box; inside: to the nearest face.
             S out2 = 0, in = std::numeric_limits<S>::max();
