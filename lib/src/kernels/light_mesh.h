@@ -26,6 +26,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
@@ -77,40 +78,39 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
     }
 }
 
-/// Fills the class summary of used brick ub (n stored nodes) from its bytes.
+/// Fills the class summary of used brick ub (n stored nodes) from its bytes. Cold code, but
+/// it runs once per brick of every build: one pass over the stored nodes, and the class boxes
+/// from per-axis occupancy bits (bit v of occ[a]: some node of the class has coordinate v).
 template <class S>
 void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     const size_t L = m.lights;
     const uint8_t* q = m.q + size_t(m.node_first[ub]) * L;
     auto same = [&](int a, int b) {
-        for (size_t li = 0; li < L; ++li)
-            if (q[size_t(a) * L + li] != q[size_t(b) * L + li]) return false;
-        return true;
+        return L == 1 ? q[a] == q[b] : std::memcmp(q + size_t(a) * L, q + size_t(b) * L, L) == 0;
     };
-    int lo[2][3] = {{4, 4, 4}, {4, 4, 4}}, hi[2][3] = {{-1, -1, -1}, {-1, -1, -1}};
+    uint32_t occ[2][3] = {{0, 0, 0}, {0, 0, 0}};
     int first_b = -1;
     bool b_uniform = true;
-    const uint64_t mask = m.node_mask[ub];
     uint64_t class_a = 0;
-    int c = 0;
-    for (int nb = 0; nb < 64 && c < n; ++nb) {
-        if (!((mask >> nb) & 1)) continue;
+    uint64_t rest = m.node_mask[ub];
+    for (int c = 0; c < n && rest; ++c, rest &= rest - 1) {
+        const int nb = __builtin_ctzll(rest);
         const int cls = same(c, 0) ? 0 : 1;
         if (cls == 0) class_a |= uint64_t(1) << nb;
-        if (cls == 1) {
-            if (first_b < 0) first_b = c;
-            else b_uniform = b_uniform && same(c, first_b);
-        }
-        const int at[3] = {nb & 3, (nb >> 2) & 3, nb >> 4};
-        for (int a = 0; a < 3; ++a)
-            lo[cls][a] = std::min(lo[cls][a], at[a]), hi[cls][a] = std::max(hi[cls][a], at[a]);
-        ++c;
+        else if (first_b < 0) first_b = c;
+        else b_uniform = b_uniform && same(c, first_b);
+        occ[cls][0] |= 1u << (nb & 3);
+        occ[cls][1] |= 1u << ((nb >> 2) & 3);
+        occ[cls][2] |= 1u << (nb >> 4);
     }
     uint32_t word = 0;
     for (int cls = 0; cls < 2; ++cls)
         for (int a = 0; a < 3; ++a) {
-            word |= uint32_t(hi[cls][0] < 0 ? 0 : lo[cls][a]) << (12 * cls + 2 * a);
-            word |= uint32_t(hi[cls][0] < 0 ? 0 : hi[cls][a]) << (12 * cls + 6 + 2 * a);
+            if (!occ[cls][0]) continue;  // an empty class keeps a zero box
+            const uint32_t lo = uint32_t(__builtin_ctz(occ[cls][a]));
+            const uint32_t hi = uint32_t(31 - __builtin_clz(occ[cls][a]));
+            word |= lo << (12 * cls + 2 * a);
+            word |= hi << (12 * cls + 6 + 2 * a);
         }
     word |= uint32_t(first_b < 0 ? 0 : first_b) << 24;
     word |= uint32_t(b_uniform ? 1 : 0) << 30;
