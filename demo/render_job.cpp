@@ -25,9 +25,14 @@ std::string describe(const char* what, Status st, const Diagnostic& d) {
 }  // namespace
 
 void AlignedBuffer::resize(size_t bytes) {
-    raw_.reset(new unsigned char[bytes + memory_alignment]);
-    const uintptr_t p = reinterpret_cast<uintptr_t>(raw_.get());
-    ptr_ = raw_.get() + (memory_alignment - p % memory_alignment) % memory_alignment;
+    // A block that is large enough is kept (rebuilding per frame reuses its memory, already
+    // paged in); only growth allocates.
+    if (bytes > capacity_) {
+        raw_.reset(new unsigned char[bytes + memory_alignment]);
+        const uintptr_t p = reinterpret_cast<uintptr_t>(raw_.get());
+        ptr_ = raw_.get() + (memory_alignment - p % memory_alignment) % memory_alignment;
+        capacity_ = bytes;
+    }
     size_ = bytes;
 }
 
@@ -70,13 +75,18 @@ bool prepare(const SceneDesc& scene, const JobOptions& opt, Prepared* out, std::
     LightMeshParams lp;
     lp.h = opt.h;
     lp.ki = opt.ki;
-    if (Status st = light_mesh_required_bytes(scene, out->grid, lp, &bytes, &d); st != Status::ok)
-        return *error = describe("light mesh", st, d), false;
-    out->mesh_mem.resize(bytes);
-    if (Status st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), bytes, &out->mesh,
-                                    &d);
-        st != Status::ok)
-        return *error = describe("light mesh", st, d), false;
+    // The block kept from an earlier build is tried first: init makes the node set walk once
+    // and, when the block is too small (or empty), reports the size it needs, so only growth
+    // costs a second walk (the size query light_mesh_required_bytes makes that same walk).
+    out->mesh_mem.resize(out->mesh_mem.capacity());
+    Status st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), out->mesh_mem.size(),
+                                &out->mesh, &d);
+    if (st == Status::buffer_too_small) {
+        out->mesh_mem.resize(d.bytes_needed);
+        st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), out->mesh_mem.size(),
+                             &out->mesh, &d);
+    }
+    if (st != Status::ok) return *error = describe("light mesh", st, d), false;
     out->mesh_init_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
     std::atomic<bool> ok{true};

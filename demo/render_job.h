@@ -12,17 +12,19 @@
 
 namespace lmm::host {
 
-/// Heap block aligned to lmm::memory_alignment.
+/// Heap block aligned to lmm::memory_alignment. resize keeps the block when it is large
+/// enough (the contents are then kept too) and allocates only to grow.
 class AlignedBuffer {
 public:
     void resize(size_t bytes);
     void* data() { return ptr_; }
     size_t size() const { return size_; }
+    size_t capacity() const { return capacity_; }
 
 private:
     std::unique_ptr<unsigned char[]> raw_;
     void* ptr_ = nullptr;
-    size_t size_ = 0;
+    size_t size_ = 0, capacity_ = 0;
 };
 
 struct JobOptions {

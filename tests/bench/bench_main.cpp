@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -376,8 +377,12 @@ Table table_frame(int reps) {
             host::JobOptions lo = job(Method::lmm, Path::simd, th);
             lo.h = 0.15f;
             lo.ki = 2.0f;
-            cfgs.push_back({"lmm " + std::to_string(th) + "t build/render/frame", [&scene, lo]() {
-                                host::Prepared p;
+            // One Prepared per configuration, kept across runs: each run rebuilds grid and
+            // mesh in the blocks of the previous run, as a game does per frame.
+            auto kept = std::make_shared<host::Prepared>();
+            cfgs.push_back({"lmm " + std::to_string(th) + "t build/render/frame",
+                            [&scene, lo, kept]() {
+                                host::Prepared& p = *kept;
                                 prepare_or_die(scene, lo, &p);
                                 host::Frame f;
                                 render_or_die(scene, p, lo, &f);
@@ -408,7 +413,8 @@ Table table_frame(int reps) {
     t.notes = {
         "Targets: LMM frame <= 1.5x RRTA frame with 1 light; LMM frame faster than RRTA from 4 "
         "lights on. LMM build = light_mesh_init + light_mesh_compute (compute on the row's "
-        "threads); LMM frame = build + render, median of the per-run sums. The grid build "
+        "threads, rebuilt into the blocks of the previous run, as per frame in a game: one "
+        "node set walk); LMM frame = build + render, median of the per-run sums. The grid build "
         "(needed by both) is excluded from both frames. 4 lights: the scene's light replaced "
         "by 4 lights of 1/4 its RGB intensity (0.25 each), on a ring of radius 3 around its "
         "position, at its height (plane perpendicular to the camera up)."};
@@ -440,10 +446,11 @@ Table table_mesh(int reps) {
             o.h = hs[hi];
             o.ki = 2.0f;
             Size* sz = &sizes[hi * threads.size() + ti];
+            auto kept = std::make_shared<host::Prepared>();  // blocks kept across runs
             cfgs.push_back({"h " + fmt("%.2f", double(hs[hi])) + " " +
                                 std::to_string(threads[ti]) + "t init/compute",
-                            [&scene, o, sz]() {
-                                host::Prepared p;
+                            [&scene, o, sz, kept]() {
+                                host::Prepared& p = *kept;
                                 prepare_or_die(scene, o, &p);
                                 *sz = {p.mesh.stored_nodes, p.mesh.dense_nodes, p.mesh.bytes,
                                        p.mesh.dense_bytes};
@@ -467,7 +474,9 @@ Table table_mesh(int reps) {
         "full lattice. Mesh bytes: memory in use (bitmap, rank table, brick records, "
         "payloads); dense bytes: one byte per light per lattice node. Share = mesh / dense "
         "bytes. init = light_mesh_init (single-threaded), compute = light_mesh_compute over "
-        "all bricks on the row's threads."};
+        "all bricks on the row's threads. Each run rebuilds into the memory block of the "
+        "previous one (kept from the warm-up), so init makes one walk; a host's first build "
+        "(no block yet) adds the size walk, about as long again."};
     return t;
 }
 

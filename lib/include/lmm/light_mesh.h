@@ -52,7 +52,10 @@ struct LightMesh {
 
 /// Lays out the stored node set in `mem`; visibility is zero until light_mesh_compute.
 /// During the call all `bytes` of `mem` may serve as scratch (the node set is found in one
-/// walk); afterwards the mesh occupies the first LightMesh::bytes.
+/// walk); afterwards the mesh occupies the first LightMesh::bytes. With too little memory (or
+/// none: mem null) it fails with buffer_too_small and Diagnostic::bytes_needed, which is what
+/// light_mesh_required_bytes returns: a host that keeps its block across builds can call
+/// init first and query only when the block must grow.
 [[nodiscard]] Status light_mesh_init(const SceneDesc& scene, const Grid& grid,
                                      const LightMeshParams& params, void* mem, size_t bytes,
                                      LightMesh* out, Diagnostic* diag = nullptr);
