@@ -57,6 +57,102 @@ Status make_lattice(const GridData<S>& g, const LightMeshParams& lp, Lattice<S>*
     return Status::ok;
 }
 
+/// Slots of a brick (node i + 4 j + 16 k, i, j, k in 0..3) by coordinate: on[a][v] has the
+/// slots whose coordinate on axis a is v, below[a][n] those whose coordinate is below n.
+struct BrickSlots {
+    uint64_t on[3][4], below[3][5];
+};
+
+constexpr BrickSlots make_brick_slots() {
+    BrickSlots t{};
+    for (int nb = 0; nb < 64; ++nb) {
+        const int at[3] = {nb & 3, (nb >> 2) & 3, nb >> 4};
+        for (int a = 0; a < 3; ++a) {
+            t.on[a][at[a]] |= uint64_t(1) << nb;
+            for (int n = at[a] + 1; n <= 4; ++n) t.below[a][n] |= uint64_t(1) << nb;
+        }
+    }
+    return t;
+}
+
+constexpr BrickSlots slots = make_brick_slots();
+
+/// Coordinates of the 64 node slots of the brick with nodes n0..n1 (as the lattice computes
+/// them: origin + h * index); returns the slots inside the lattice.
+template <class S>
+uint64_t brick_nodes(const Lattice<S>& L, const int32_t n0[3], const int32_t n1[3], S* xs, S* ys,
+                     S* zs) {
+    S at[3][4];
+    for (int a = 0; a < 3; ++a)
+        for (int v = 0; v < 4; ++v) at[a][v] = L.origin[a] + L.h * S(n0[a] + v);
+    for (int nb = 0; nb < 64; ++nb)
+        xs[nb] = at[0][nb & 3], ys[nb] = at[1][(nb >> 2) & 3], zs[nb] = at[2][nb >> 4];
+    return slots.below[0][n1[0] - n0[0] + 1] & slots.below[1][n1[1] - n0[1] + 1] &
+           slots.below[2][n1[2] - n0[2] + 1];
+}
+
+/// Distance bands of a node estimate: below eps_lo it is within eps, above eps_hi beyond it;
+/// likewise r_lo, r_hi for r. Between lo and hi only the exact distance decides.
+template <class S>
+struct Bands {
+    S eps_lo, eps_hi, r_lo, r_hi;
+};
+
+/// Per-slot masks of the estimates: beyond r (or eps), and surely in (eps, r] or within eps.
+struct Classes {
+    uint64_t beyond_r, beyond_eps, sure_near, sure_absorbed;
+};
+
+/// 64 bytes of 0 or 1 (slot order) as a mask: a multiply gathers the low bits of 8 bytes
+/// into the top byte.
+inline uint64_t pack_bytes(const uint8_t* b) {
+    uint64_t m = 0;
+    for (int w = 0; w < 8; ++w) {
+        uint64_t x;
+        std::memcpy(&x, b + 8 * w, 8);
+        m |= ((x * 0x0102040810204080ull) >> 56) << (8 * w);
+    }
+    return m;
+}
+
+/// Classes of 64 distance estimates (the loops vectorise).
+template <class S>
+Classes classify(const S* est, const Bands<S>& b) {
+    alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
+    for (int nb = 0; nb < 64; ++nb) {
+        const S e = est[nb];
+        br[nb] = e > b.r_hi;
+        be[nb] = e > b.eps_hi;
+        sn[nb] = e > b.eps_hi && e < b.r_lo;
+        sa[nb] = e < b.eps_lo;
+    }
+    return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
+}
+
+/// The same for a sphere of radius R from squared centre distances q (|sqrt(q) - R| against
+/// a band t is q against (R -+ t)^2, with no square root per node).
+template <class S>
+Classes classify_sphere(const S* q, S R, const Bands<S>& b) {
+    // Squared bounds of the shell |rho - R| < t: (R - t)^2 < q < (R + t)^2 (inner bound
+    // only when R > t).
+    auto inner2 = [R](S t) { return R > t ? (R - t) * (R - t) : S(-1); };
+    auto outer2 = [R](S t) { return (R + t) * (R + t); };
+    const S eps_lo_in = inner2(b.eps_lo), eps_lo_out = outer2(b.eps_lo);
+    const S eps_hi_in = inner2(b.eps_hi), eps_hi_out = outer2(b.eps_hi);
+    const S r_lo_in = inner2(b.r_lo), r_lo_out = outer2(b.r_lo);
+    const S r_hi_in = inner2(b.r_hi), r_hi_out = outer2(b.r_hi);
+    const bool any_absorbed = b.eps_lo > S(0);
+    alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
+    for (int nb = 0; nb < 64; ++nb) {
+        const S e = q[nb];
+        br[nb] = e > r_hi_out || e < r_hi_in;
+        be[nb] = e > eps_hi_out || e < eps_hi_in;
+        sn[nb] = (e > eps_hi_out || e < eps_hi_in) && e < r_lo_out && e > r_lo_in;
+        sa[nb] = any_absorbed && e < eps_lo_out && e > eps_lo_in;
+    }
+    return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
+}
+
 /// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r].
 template <class S>
 uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, int32_t bi,
@@ -91,14 +187,21 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     // Only the class of a node's minimum counts: at most eps (absorbing), in (eps, r], above r.
     // A node in (eps, r] keeps its class under any distance above eps, so a planar primitive
     // whose plane is farther than eps (with the margin) cannot change it.
-    const S plane_eps = L.eps + S(1e-5) * mag;
+    const S tol = S(1e-5) * mag;
+    const S plane_eps = L.eps + tol;
+    // An estimate of a distance by another formula (or the same one vectorised) differs from
+    // distance_to_prim's by far less than tol: it classes a node on its own unless it lies
+    // within tol of r or eps.
+    const Bands<S> bands{L.eps - tol, plane_eps, L.r - tol, plane_r};
+    // The class as two masks over the brick's 64 node slots: some primitive within eps
+    // (absorbing), some within r. Stored: near and not absorbed.
+    uint64_t near = 0, absorbed = 0, valid = 0;
+    alignas(64) S xs[64], ys[64], zs[64], est[64];
+    bool have_nodes = false;
     // Primitives already taken (a primitive listed in several cells counts once).
     constexpr int max_seen = 64;
     uint32_t seen[max_seen];
     int n_seen = 0;
-    S dmin[64];
-    for (S& d : dmin) d = std::numeric_limits<S>::max();
-    bool any = false;
     for (int32_t z = c0[2]; z <= c1[2]; ++z)
         for (int32_t y = c0[1]; y <= c1[1]; ++y)
             for (int32_t x = c0[0]; x <= c1[0]; ++x) {
@@ -116,7 +219,8 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         gap2 += e * e;
                     }
                     if (gap2 > reach_r * reach_r) continue;
-                    if (p.kind == prim_sphere) {
+                    const bool sphere = p.kind == prim_sphere;
+                    if (sphere) {
                         // The shell R - r .. R + r around the centre must meet the box.
                         S near2 = S(0), far2 = S(0);
                         for (int a = 0; a < 3; ++a) {
@@ -141,44 +245,64 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                         half.z * std::fabs(nrm.z);
                         if (std::fabs(dot(nrm, mid) - off) > reach + reach_r) continue;
                     }
-                    any = true;
-                    // A polygon's inside test depends on a node's u, v coordinates only: one
-                    // per (u, v) column of the brick (-1: not yet known).
-                    int8_t inside[16];
-                    std::memset(inside, -1, sizeof inside);
-                    const int ua = p.kind == prim_polygon ? int(p.b.y) : 0;
-                    const int va = p.kind == prim_polygon ? int(p.b.z) : 0;
-                    for (int32_t k = n0[2]; k <= n1[2]; ++k)
-                        for (int32_t j = n0[1]; j <= n1[1]; ++j)
-                            for (int32_t i = n0[0]; i <= n1[0]; ++i) {
-                                const int nb = (((k & 3) * 4) + (j & 3)) * 4 + (i & 3);
-                                const Vec3<S> node(L.origin.x + L.h * S(i),
-                                                   L.origin.y + L.h * S(j),
-                                                   L.origin.z + L.h * S(k));
-                                const S dm = dmin[nb];
-                                if (dm <= L.eps) continue;
-                                if (planar) {
-                                    const S pd = std::fabs(dot(nrm, node) - off);
-                                    if (pd > plane_r || (dm <= L.r && pd > plane_eps)) continue;
-                                }
-                                S d;
-                                if (p.kind == prim_polygon) {
-                                    const int32_t at[3] = {i & 3, j & 3, k & 3};
-                                    int8_t& in = inside[at[ua] * 4 + at[va]];
-                                    if (in < 0) in = projects_inside_polygon(g, p, node) ? 1 : 0;
-                                    d = distance_to_polygon(s, p, node, in == 1);
-                                } else {
-                                    d = distance_to_prim(g, s, p, node);
-                                }
-                                dmin[nb] = std::min(dmin[nb], d);
+                    if (!have_nodes) {
+                        have_nodes = true;
+                        valid = brick_nodes(L, n0, n1, xs, ys, zs);
+                    }
+                    const uint64_t todo = valid & ~absorbed;
+                    uint64_t exact = todo, inside_mask = 0;
+                    if (planar || sphere) {
+                        // est: the plane distance (for a planar primitive a lower bound of the
+                        // distance, and the distance where the node projects inside a
+                        // polygon) or the sphere distance.
+                        Classes cls;
+                        if (planar) {
+                            for (int nb = 0; nb < 64; ++nb)
+                                est[nb] = std::fabs(nrm.x * xs[nb] + nrm.y * ys[nb] +
+                                                    nrm.z * zs[nb] - off);
+                            cls = classify(est, bands);
+                        } else {
+                            for (int nb = 0; nb < 64; ++nb) {
+                                const S dx = xs[nb] - p.a.x, dy = ys[nb] - p.a.y,
+                                        dz = zs[nb] - p.a.z;
+                                est[nb] = dx * dx + dy * dy + dz * dz;
                             }
+                            cls = classify_sphere(est, p.b.x, bands);
+                        }
+                        const uint64_t cand = todo & ~(cls.beyond_r | (near & cls.beyond_eps));
+                        uint64_t settled = sphere ? cand : 0;  // est is the distance
+                        if (p.kind == prim_polygon) {
+                            // The inside test depends on u, v only: one per column of the
+                            // brick along the dropped axis.
+                            const int ua = int(p.b.y), va = int(p.b.z);
+                            for (int cu = 0; cu < 4; ++cu)
+                                for (int cv = 0; cv < 4; ++cv) {
+                                    const uint64_t col =
+                                        slots.on[ua][cu] & slots.on[va][cv] & cand;
+                                    if (!col) continue;
+                                    const int nb = __builtin_ctzll(col);
+                                    const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                                    if (projects_inside_polygon(g, p, node)) inside_mask |= col;
+                                }
+                            settled = inside_mask;
+                        }
+                        absorbed |= settled & cls.sure_absorbed;
+                        near |= settled & cls.sure_near;
+                        exact = cand & ~(settled & (cls.sure_absorbed | cls.sure_near));
+                    }
+                    for (; exact; exact &= exact - 1) {
+                        const int nb = __builtin_ctzll(exact);
+                        const uint64_t bit = uint64_t(1) << nb;
+                        const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                        const S d = p.kind == prim_polygon
+                                        ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
+                                        : distance_to_prim(g, s, p, node);
+                        if (d <= L.eps) absorbed |= bit;
+                        if (d <= L.r) near |= bit;
+                    }
                 }
             }
-    if (!any) return 0;
-    uint64_t m = 0;
-    for (int nb = 0; nb < 64; ++nb)
-        if (dmin[nb] > L.eps && dmin[nb] <= L.r) m |= uint64_t(1) << nb;
-    return m;
+    return near & ~absorbed;
 }
 
 /// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
