@@ -294,6 +294,19 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         const int nb = __builtin_ctzll(exact);
                         const uint64_t bit = uint64_t(1) << nb;
                         const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                        if (p.kind != prim_box && !(inside_mask & bit)) {
+                            // The distance to an outline (polygon seen from outside, or a
+                            // triangle) is costly; the gap to the primitive's bounding box
+                            // bounds it from below and often settles the node.
+                            S gap2 = S(0);
+                            for (int a = 0; a < 3; ++a) {
+                                const S e = std::max(std::max(p.lo[a] - node[a], node[a] - p.hi[a]),
+                                                     S(0));
+                                gap2 += e * e;
+                            }
+                            const S gap = std::sqrt(gap2);
+                            if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
+                        }
                         const S d = p.kind == prim_polygon
                                         ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
                                         : distance_to_prim(g, s, p, node);
