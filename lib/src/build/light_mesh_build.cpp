@@ -82,11 +82,17 @@ constexpr BrickSlots slots = make_brick_slots();
 template <class S>
 uint64_t brick_nodes(const Lattice<S>& L, const int32_t n0[3], const int32_t n1[3], S* xs, S* ys,
                      S* zs) {
+    const S o[3] = {L.origin.x, L.origin.y, L.origin.z};
     S at[3][4];
     for (int a = 0; a < 3; ++a)
-        for (int v = 0; v < 4; ++v) at[a][v] = L.origin[a] + L.h * S(n0[a] + v);
-    for (int nb = 0; nb < 64; ++nb)
-        xs[nb] = at[0][nb & 3], ys[nb] = at[1][(nb >> 2) & 3], zs[nb] = at[2][nb >> 4];
+        for (int v = 0; v < 4; ++v) at[a][v] = o[a] + L.h * S(n0[a] + v);
+    // Rows of 4 slots: i runs along a row, j and k are fixed in it.
+    for (int row = 0; row < 16; ++row)
+        for (int i = 0; i < 4; ++i) {
+            xs[4 * row + i] = at[0][i];
+            ys[4 * row + i] = at[1][row & 3];
+            zs[4 * row + i] = at[2][row >> 2];
+        }
     return slots.below[0][n1[0] - n0[0] + 1] & slots.below[1][n1[1] - n0[1] + 1] &
            slots.below[2][n1[2] - n0[2] + 1];
 }
@@ -198,7 +204,10 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     uint64_t near = 0, absorbed = 0, valid = 0;
     alignas(64) S xs[64], ys[64], zs[64], est[64];
     bool have_nodes = false;
-    // Primitives already taken (a primitive listed in several cells counts once).
+    // Primitives already taken (a primitive listed in several cells counts once): a bit per
+    // primitive id below taken_bits, a short list for the others.
+    constexpr uint32_t taken_bits = 1024;
+    uint64_t taken[taken_bits / 64] = {};
     constexpr int max_seen = 64;
     uint32_t seen[max_seen];
     int n_seen = 0;
@@ -208,10 +217,17 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t it = g.cell_start[c]; it < g.cell_start[c + 1]; ++it) {
                     const uint32_t id = g.items[it];
-                    bool again = false;
-                    for (int k = 0; k < n_seen && !again; ++k) again = seen[k] == id;
-                    if (again) continue;
-                    if (n_seen < max_seen) seen[n_seen++] = id;
+                    if (id < taken_bits) {
+                        uint64_t& word = taken[id / 64];
+                        const uint64_t bit = uint64_t(1) << (id % 64);
+                        if (word & bit) continue;
+                        word |= bit;
+                    } else {
+                        bool again = false;
+                        for (int k = 0; k < n_seen && !again; ++k) again = seen[k] == id;
+                        if (again) continue;
+                        if (n_seen < max_seen) seen[n_seen++] = id;
+                    }
                     const Prim<S>& p = g.prims[id];
                     S gap2 = S(0);
                     for (int a = 0; a < 3; ++a) {
