@@ -97,6 +97,16 @@ uint64_t brick_nodes(const Lattice<S>& L, const int32_t n0[3], const int32_t n1[
            slots.below[2][n1[2] - n0[2] + 1];
 }
 
+/// Squared gap between the boxes [alo, ahi] and [blo, bhi] (0 when they meet).
+template <class S>
+inline S box_gap2(const Vec3<S>& alo, const Vec3<S>& ahi, const Vec3<S>& blo,
+                  const Vec3<S>& bhi) {
+    const S ex = std::max(std::max(alo.x - bhi.x, blo.x - ahi.x), S(0));
+    const S ey = std::max(std::max(alo.y - bhi.y, blo.y - ahi.y), S(0));
+    const S ez = std::max(std::max(alo.z - bhi.z, blo.z - ahi.z), S(0));
+    return ex * ex + ey * ey + ez * ez;
+}
+
 /// Distance bands of a node estimate: below eps_lo it is within eps, above eps_hi beyond it;
 /// likewise r_lo, r_hi for r. Between lo and hi only the exact distance decides.
 template <class S>
@@ -127,10 +137,11 @@ Classes classify(const S* est, const Bands<S>& b) {
     alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
     for (int nb = 0; nb < 64; ++nb) {
         const S e = est[nb];
-        br[nb] = e > b.r_hi;
-        be[nb] = e > b.eps_hi;
-        sn[nb] = e > b.eps_hi && e < b.r_lo;
-        sa[nb] = e < b.eps_lo;
+        // Bitwise & and | (not && and ||): no branches, so the loop vectorises.
+        br[nb] = uint8_t(e > b.r_hi);
+        be[nb] = uint8_t(e > b.eps_hi);
+        sn[nb] = uint8_t((e > b.eps_hi) & (e < b.r_lo));
+        sa[nb] = uint8_t(e < b.eps_lo);
     }
     return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
 }
@@ -151,10 +162,10 @@ Classes classify_sphere(const S* q, S R, const Bands<S>& b) {
     alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
     for (int nb = 0; nb < 64; ++nb) {
         const S e = q[nb];
-        br[nb] = e > r_hi_out || e < r_hi_in;
-        be[nb] = e > eps_hi_out || e < eps_hi_in;
-        sn[nb] = (e > eps_hi_out || e < eps_hi_in) && e < r_lo_out && e > r_lo_in;
-        sa[nb] = any_absorbed && e < eps_lo_out && e > eps_lo_in;
+        br[nb] = uint8_t((e > r_hi_out) | (e < r_hi_in));
+        be[nb] = uint8_t((e > eps_hi_out) | (e < eps_hi_in));
+        sn[nb] = uint8_t(((e > eps_hi_out) | (e < eps_hi_in)) & (e < r_lo_out) & (e > r_lo_in));
+        sa[nb] = uint8_t(any_absorbed & (e < eps_lo_out) & (e > eps_lo_in));
     }
     return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
 }
@@ -229,12 +240,7 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         if (n_seen < max_seen) seen[n_seen++] = id;
                     }
                     const Prim<S>& p = g.prims[id];
-                    S gap2 = S(0);
-                    for (int a = 0; a < 3; ++a) {
-                        const S e = std::max(std::max(p.lo[a] - bhi[a], blo[a] - p.hi[a]), S(0));
-                        gap2 += e * e;
-                    }
-                    if (gap2 > reach_r * reach_r) continue;
+                    if (box_gap2(p.lo, p.hi, blo, bhi) > reach_r * reach_r) continue;
                     const bool sphere = p.kind == prim_sphere;
                     if (sphere) {
                         // The shell R - r .. R + r around the centre must meet the box.
@@ -314,13 +320,7 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                             // The distance to an outline (polygon seen from outside, or a
                             // triangle) is costly; the gap to the primitive's bounding box
                             // bounds it from below and often settles the node.
-                            S gap2 = S(0);
-                            for (int a = 0; a < 3; ++a) {
-                                const S e = std::max(std::max(p.lo[a] - node[a], node[a] - p.hi[a]),
-                                                     S(0));
-                                gap2 += e * e;
-                            }
-                            const S gap = std::sqrt(gap2);
+                            const S gap = std::sqrt(box_gap2(p.lo, p.hi, node, node));
                             if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
                         }
                         const S d = p.kind == prim_polygon
