@@ -107,6 +107,33 @@ inline S box_gap2(const Vec3<S>& alo, const Vec3<S>& ahi, const Vec3<S>& blo,
     return ex * ex + ey * ey + ez * ez;
 }
 
+/// Whether no edge of polygon p (its 2D outline) meets the rectangle [u0, u1] x [v0, v1]
+/// (segment clipping against the rectangle's slabs).
+template <class S>
+bool outline_misses_rect(const Prim<S>& p, const S* poly2d, S u0, S u1, S v0, S v1) {
+    const S* q = poly2d + 2 * p.first;
+    S pu = q[2 * (p.count - 1)], pv = q[2 * (p.count - 1) + 1];
+    for (uint32_t k = 0; k < p.count; ++k) {
+        const S cu = q[2 * k], cv = q[2 * k + 1];
+        const S a[2] = {pu, pv}, d[2] = {cu - pu, cv - pv}, lo[2] = {u0, v0}, hi[2] = {u1, v1};
+        S t0 = S(0), t1 = S(1);
+        bool miss = false;
+        for (int ax = 0; ax < 2 && !miss; ++ax) {
+            if (d[ax] == S(0)) {
+                miss = a[ax] < lo[ax] || a[ax] > hi[ax];
+                continue;
+            }
+            const S ta = (lo[ax] - a[ax]) / d[ax], tb = (hi[ax] - a[ax]) / d[ax];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+            miss = t0 > t1;
+        }
+        if (!miss) return false;
+        pu = cu, pv = cv;
+    }
+    return true;
+}
+
 /// Distance bands of a node estimate: below eps_lo it is within eps, above eps_hi beyond it;
 /// likewise r_lo, r_hi for r. Between lo and hi only the exact distance decides.
 template <class S>
@@ -293,10 +320,20 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         }
                         const uint64_t cand = todo & ~(cls.beyond_r | (near & cls.beyond_eps));
                         uint64_t settled = sphere ? cand : 0;  // est is the distance
-                        if (p.kind == prim_polygon) {
+                        const int ua = int(p.b.y), va = int(p.b.z);
+                        if (p.kind == prim_polygon && cand &&
+                            outline_misses_rect(p, g.poly2d, blo[ua] - tol, bhi[ua] + tol,
+                                                blo[va] - tol, bhi[va] + tol)) {
+                            // No edge comes within tol of the brick's (u, v) rectangle: its
+                            // nodes all lie on one side of the outline, far enough for the
+                            // inside test to be exact, so one test serves them all.
+                            const int nb = __builtin_ctzll(cand);
+                            const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                            inside_mask = projects_inside_polygon(g, p, node) ? cand : 0;
+                            settled = inside_mask;
+                        } else if (p.kind == prim_polygon) {
                             // The inside test depends on u, v only: one per column of the
                             // brick along the dropped axis.
-                            const int ua = int(p.b.y), va = int(p.b.z);
                             for (int cu = 0; cu < 4; ++cu)
                                 for (int cv = 0; cv < 4; ++cv) {
                                     const uint64_t col =
