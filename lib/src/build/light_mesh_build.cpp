@@ -1,6 +1,10 @@
-// Light mesh node set (cold code: once per scene and h). A brick's node mask comes from the
-// primitives listed in the grid cells its nodes' r-neighbourhood overlaps; the size query and
-// the init make the same walk, so no scratch memory is needed.
+// Light mesh node set (once per scene and h, or per frame when lights move). A brick's node
+// mask comes from the primitives listed in the grid cells its nodes' r-neighbourhood
+// overlaps: per primitive, vectorised estimates (plane or sphere distance) class the brick's
+// 64 nodes at once, and distance_to_prim decides only the nodes whose estimate lies within a
+// rounding margin of r or eps (or that need an outline distance), so the node set is the one
+// the exact distances give. The size query and the init make the same walk, so no scratch
+// memory is needed.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -354,9 +358,9 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         const uint64_t bit = uint64_t(1) << nb;
                         const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
                         if (p.kind != prim_box && !(inside_mask & bit)) {
-                            // The distance to an outline (polygon seen from outside, or a
-                            // triangle) is costly; the gap to the primitive's bounding box
-                            // bounds it from below and often settles the node.
+                            // A surface lies in its bounding box, so the gap to the box
+                            // bounds the distance from below; it often settles the node
+                            // before a costly exact distance (outline, triangle, sphere).
                             const S gap = std::sqrt(box_gap2(p.lo, p.hi, node, node));
                             if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
                         }
