@@ -259,5 +259,34 @@ TEST(SceneValidate, NamesTheOffendingElement) {
     expect_invalid(sb, Status::invalid_argument, "triangle 1", "triangle material out of range");
 }
 
+// The host keeps its mesh block across builds (init tried on it first, grown on
+// buffer_too_small): rebuilding into a block left by a coarser or a finer mesh gives the same
+// mesh and the same picture as a fresh build, and a large enough block is not reallocated.
+TEST(KeptBlocks, RebuildIntoAKeptBlockMatchesAFreshBuild) {
+    nff::NffScene nffs;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &nffs));
+    nffs.camera.width = W, nffs.camera.height = H;
+    const SceneDesc sc = nffs.desc();
+    host::Prepared kept;
+    for (float h : {0.3f, 0.05f, 0.15f}) {
+        host::JobOptions opt;
+        opt.h = h, opt.threads = 2;
+        const void* before = kept.mesh_mem.data();
+        host::Frame fk, ff;
+        host::Prepared fresh;
+        std::string err;
+        ASSERT_TRUE(host::run(sc, opt, &kept, &fk, &err)) << err;
+        ASSERT_TRUE(host::run(sc, opt, &fresh, &ff, &err)) << err;
+        EXPECT_EQ(kept.mesh.bytes, fresh.mesh.bytes) << "h = " << h;
+        EXPECT_EQ(kept.mesh.stored_nodes, fresh.mesh.stored_nodes) << "h = " << h;
+        EXPECT_EQ(kept.mesh.brick_count, fresh.mesh.brick_count) << "h = " << h;
+        ASSERT_EQ(fk.rgb.size(), ff.rgb.size());
+        EXPECT_EQ(std::memcmp(fk.rgb.data(), ff.rgb.data(), fk.rgb.size() * sizeof(float)), 0)
+            << "h = " << h << ": the picture differs";
+        // 0.15 needs less than the 0.05 block already held: no new allocation.
+        if (h == 0.15f) EXPECT_EQ(kept.mesh_mem.data(), before);
+    }
+}
+
 }  // namespace
 }  // namespace lmm
