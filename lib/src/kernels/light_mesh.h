@@ -78,9 +78,25 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
     }
 }
 
-/// Fills the class summary of used brick ub (n stored nodes) from its bytes. Cold code, but
-/// it runs once per brick of every build: one pass over the stored nodes, and the class boxes
-/// from per-axis occupancy bits (bit v of occ[a]: some node of the class has coordinate v).
+/// Which of the coordinates 0..3 along each axis the slots of mask m use (bit v of occ[a]),
+/// by folding the 64 slots (i + 4 j + 16 k) onto one row, column or layer.
+inline void slot_occupancy(uint64_t m, uint32_t occ[3]) {
+    uint64_t t = m | (m >> 32);
+    t |= t >> 16;  // low 16 bits: (i, j) used by some k
+    const uint64_t ij = t & 0xffff;
+    t |= t >> 8;
+    t |= t >> 4;
+    occ[0] = uint32_t(t & 0xf);
+    occ[1] = 0, occ[2] = 0;
+    for (int v = 0; v < 4; ++v) {
+        occ[1] |= uint32_t((ij >> (4 * v)) & 0xf ? 1 : 0) << v;
+        occ[2] |= uint32_t((m >> (16 * v)) & 0xffff ? 1 : 0) << v;
+    }
+}
+
+/// Fills the class summary of used brick ub (n stored nodes) from its bytes. It runs once per
+/// brick of every build: one pass over the stored nodes finds class A, and the class boxes
+/// come from the class masks by bit folding.
 template <class S>
 void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     const size_t L = m.lights;
@@ -88,30 +104,29 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     auto same = [&](int a, int b) {
         return L == 1 ? q[a] == q[b] : std::memcmp(q + size_t(a) * L, q + size_t(b) * L, L) == 0;
     };
-    uint32_t occ[2][3] = {{0, 0, 0}, {0, 0, 0}};
     int first_b = -1;
     bool b_uniform = true;
     uint64_t class_a = 0;
-    uint64_t rest = m.node_mask[ub];
+    const uint64_t mask = m.node_mask[ub];
+    uint64_t rest = mask;
     for (int c = 0; c < n && rest; ++c, rest &= rest - 1) {
-        const int nb = __builtin_ctzll(rest);
-        const int cls = same(c, 0) ? 0 : 1;
-        if (cls == 0) class_a |= uint64_t(1) << nb;
+        if (same(c, 0)) class_a |= rest & (~rest + 1);  // the lowest remaining slot
         else if (first_b < 0) first_b = c;
         else b_uniform = b_uniform && same(c, first_b);
-        occ[cls][0] |= 1u << (nb & 3);
-        occ[cls][1] |= 1u << ((nb >> 2) & 3);
-        occ[cls][2] |= 1u << (nb >> 4);
     }
+    const uint64_t cls_mask[2] = {class_a, mask & ~class_a};
     uint32_t word = 0;
-    for (int cls = 0; cls < 2; ++cls)
+    for (int cls = 0; cls < 2; ++cls) {
+        if (!cls_mask[cls]) continue;  // an empty class keeps a zero box
+        uint32_t occ[3];
+        slot_occupancy(cls_mask[cls], occ);
         for (int a = 0; a < 3; ++a) {
-            if (!occ[cls][0]) continue;  // an empty class keeps a zero box
-            const uint32_t lo = uint32_t(__builtin_ctz(occ[cls][a]));
-            const uint32_t hi = uint32_t(31 - __builtin_clz(occ[cls][a]));
+            const uint32_t lo = uint32_t(__builtin_ctz(occ[a]));
+            const uint32_t hi = uint32_t(31 - __builtin_clz(occ[a]));
             word |= lo << (12 * cls + 2 * a);
             word |= hi << (12 * cls + 6 + 2 * a);
         }
+    }
     word |= uint32_t(first_b < 0 ? 0 : first_b) << 24;
     word |= uint32_t(b_uniform ? 1 : 0) << 30;
     word |= uint32_t(first_b < 0 ? 1 : 0) << 31;
