@@ -81,7 +81,7 @@ if(LMM_BUILD_TESTS AND LMM_TEST_SRC)
     enable_testing()
     add_test(NAME lmm-tests COMMAND lmm-tests WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}")
     set_tests_properties(lmm-tests PROPERTIES
-        ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>")
+        ENVIRONMENT "LMM_SOURCE_DIR=${CMAKE_SOURCE_DIR};LMM_DEMO=$<TARGET_FILE:lmm-demo>;LMM_ARCHIVE=$<TARGET_FILE:lmm>")
 endif()
 
 # lmm-peers compares with Embree 3, an optional benchmark dependency: built only where found.
@@ -103,6 +103,9 @@ if(LMM_BENCH_MAINS)
         target_compile_options(lmm-${name} PRIVATE ${LMM_HOST_WARN})
         target_link_libraries(lmm-${name} PRIVATE lmm_bench_common)
     endforeach()
+    # Helper sources of one benchmark program live in tests/bench/<name>/.
+    file(GLOB LMM_SCALING_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/scaling/*.cpp")
+    target_sources(lmm-scaling PRIVATE ${LMM_SCALING_SRC})
     if(TARGET lmm-peers)
         file(GLOB LMM_PEERS_SRC CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/bench/peers/*.cpp")
         target_sources(lmm-peers PRIVATE ${LMM_PEERS_SRC})

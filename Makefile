@@ -33,7 +33,9 @@ LIB_OBJ   := $(LIB_SRC:%.cpp=$(BUILD)/%.o)
 HOST_OBJ  := $(HOST_SRC:%.cpp=$(BUILD)/%.o)
 TEST_OBJ  := $(TEST_SRC:%.cpp=$(BUILD)/%.o)
 BENCH_COMMON_OBJ := $(BENCH_COMMON_SRC:%.cpp=$(BUILD)/%.o)
-BENCH_OBJ := $(BENCH_MAIN_SRC:%.cpp=$(BUILD)/%.o) $(BENCH_COMMON_OBJ)
+# Helper sources of one benchmark program live in tests/bench/<name>/.
+SCALING_OBJ := $(patsubst %.cpp,$(BUILD)/%.o,$(wildcard tests/bench/scaling/*.cpp))
+BENCH_OBJ := $(BENCH_MAIN_SRC:%.cpp=$(BUILD)/%.o) $(BENCH_COMMON_OBJ) $(SCALING_OBJ)
 
 LIBLMM    := $(BUILD)/liblmm.a
 LIBHOST   := $(BUILD)/liblmm_host.a
@@ -62,7 +64,7 @@ demo: setup
 
 test: setup
 	@$(MAKE) --no-print-directory $(TESTS) $(DEMO)
-	@LMM_DEMO=$(DEMO) $(TESTS)
+	@LMM_DEMO=$(DEMO) LMM_ARCHIVE=$(LIBLMM) $(TESTS)
 
 bench: setup
 	@bash $(SETUP) bench
@@ -95,10 +97,15 @@ $(TESTS): $(TEST_OBJ) $(LIBHOST) $(LIBLMM)
 # BENCH_LIBS_<name>: extra libraries of benchmark <name> (e.g. a peer renderer).
 $(BUILD)/lmm-%: $(BUILD)/tests/bench/%.o $(BENCH_COMMON_OBJ) $(LIBHOST) $(LIBLMM)
 	$(CXX) $(HOST_FLAGS) $^ -lpng -pthread $(BENCH_LIBS_$*) -o $@
+$(BUILD)/lmm-scaling: $(SCALING_OBJ)
+
 # lmm-peers: Embree 3 and POV-Ray side by side, helpers in tests/bench/peers/.
 PEERS_OBJ := $(patsubst %.cpp,$(BUILD)/%.o,$(wildcard tests/bench/peers/*.cpp))
 BENCH_LIBS_peers := -lembree3
 $(BUILD)/lmm-peers: $(PEERS_OBJ)
+
+# Objects of the pattern-rule programs are kept (make would delete them as intermediates).
+.SECONDARY:
 
 clean:
 	rm -rf $(BUILD)

@@ -1,6 +1,10 @@
-// Light mesh node set (cold code: once per scene and h). A brick's node mask comes from the
-// primitives listed in the grid cells its nodes' r-neighbourhood overlaps; the size query and
-// the init make the same walk, so no scratch memory is needed.
+// Light mesh node set (once per scene and h, or per frame when lights move). A brick's node
+// mask comes from the primitives listed in the grid cells its nodes' r-neighbourhood
+// overlaps: per primitive, vectorised estimates (plane or sphere distance) class the brick's
+// 64 nodes at once, and distance_to_prim decides only the nodes whose estimate lies within a
+// rounding margin of r or eps (or that need an outline distance), so the node set is the one
+// the exact distances give. The size query and the init make the same walk, so no scratch
+// memory is needed.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -57,6 +61,146 @@ Status make_lattice(const GridData<S>& g, const LightMeshParams& lp, Lattice<S>*
     return Status::ok;
 }
 
+/// Slots of a brick (node i + 4 j + 16 k, i, j, k in 0..3) by coordinate: on[a][v] has the
+/// slots whose coordinate on axis a is v, below[a][n] those whose coordinate is below n.
+struct BrickSlots {
+    uint64_t on[3][4], below[3][5];
+};
+
+constexpr BrickSlots make_brick_slots() {
+    BrickSlots t{};
+    for (int nb = 0; nb < 64; ++nb) {
+        const int at[3] = {nb & 3, (nb >> 2) & 3, nb >> 4};
+        for (int a = 0; a < 3; ++a) {
+            t.on[a][at[a]] |= uint64_t(1) << nb;
+            for (int n = at[a] + 1; n <= 4; ++n) t.below[a][n] |= uint64_t(1) << nb;
+        }
+    }
+    return t;
+}
+
+constexpr BrickSlots slots = make_brick_slots();
+
+/// Coordinates of the 64 node slots of the brick with nodes n0..n1 (as the lattice computes
+/// them: origin + h * index); returns the slots inside the lattice.
+template <class S>
+uint64_t brick_nodes(const Lattice<S>& L, const int32_t n0[3], const int32_t n1[3], S* xs, S* ys,
+                     S* zs) {
+    const S o[3] = {L.origin.x, L.origin.y, L.origin.z};
+    S at[3][4];
+    for (int a = 0; a < 3; ++a)
+        for (int v = 0; v < 4; ++v) at[a][v] = o[a] + L.h * S(n0[a] + v);
+    // Rows of 4 slots: i runs along a row, j and k are fixed in it.
+    for (int row = 0; row < 16; ++row)
+        for (int i = 0; i < 4; ++i) {
+            xs[4 * row + i] = at[0][i];
+            ys[4 * row + i] = at[1][row & 3];
+            zs[4 * row + i] = at[2][row >> 2];
+        }
+    return slots.below[0][n1[0] - n0[0] + 1] & slots.below[1][n1[1] - n0[1] + 1] &
+           slots.below[2][n1[2] - n0[2] + 1];
+}
+
+/// Squared gap between the boxes [alo, ahi] and [blo, bhi] (0 when they meet).
+template <class S>
+inline S box_gap2(const Vec3<S>& alo, const Vec3<S>& ahi, const Vec3<S>& blo,
+                  const Vec3<S>& bhi) {
+    const S ex = std::max(std::max(alo.x - bhi.x, blo.x - ahi.x), S(0));
+    const S ey = std::max(std::max(alo.y - bhi.y, blo.y - ahi.y), S(0));
+    const S ez = std::max(std::max(alo.z - bhi.z, blo.z - ahi.z), S(0));
+    return ex * ex + ey * ey + ez * ez;
+}
+
+/// Whether no edge of polygon p (its 2D outline) meets the rectangle [u0, u1] x [v0, v1]
+/// (segment clipping against the rectangle's slabs).
+template <class S>
+bool outline_misses_rect(const Prim<S>& p, const S* poly2d, S u0, S u1, S v0, S v1) {
+    const S* q = poly2d + 2 * p.first;
+    S pu = q[2 * (p.count - 1)], pv = q[2 * (p.count - 1) + 1];
+    for (uint32_t k = 0; k < p.count; ++k) {
+        const S cu = q[2 * k], cv = q[2 * k + 1];
+        const S a[2] = {pu, pv}, d[2] = {cu - pu, cv - pv}, lo[2] = {u0, v0}, hi[2] = {u1, v1};
+        S t0 = S(0), t1 = S(1);
+        bool miss = false;
+        for (int ax = 0; ax < 2 && !miss; ++ax) {
+            if (d[ax] == S(0)) {
+                miss = a[ax] < lo[ax] || a[ax] > hi[ax];
+                continue;
+            }
+            const S ta = (lo[ax] - a[ax]) / d[ax], tb = (hi[ax] - a[ax]) / d[ax];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+            miss = t0 > t1;
+        }
+        if (!miss) return false;
+        pu = cu, pv = cv;
+    }
+    return true;
+}
+
+/// Distance bands of a node estimate: below eps_lo it is within eps, above eps_hi beyond it;
+/// likewise r_lo, r_hi for r. Between lo and hi only the exact distance decides.
+template <class S>
+struct Bands {
+    S eps_lo, eps_hi, r_lo, r_hi;
+};
+
+/// Per-slot masks of the estimates: beyond r (or eps), and surely in (eps, r] or within eps.
+struct Classes {
+    uint64_t beyond_r, beyond_eps, sure_near, sure_absorbed;
+};
+
+/// 64 bytes of 0 or 1 (slot order) as a mask: a multiply gathers the low bits of 8 bytes
+/// into the top byte.
+inline uint64_t pack_bytes(const uint8_t* b) {
+    uint64_t m = 0;
+    for (int w = 0; w < 8; ++w) {
+        uint64_t x;
+        std::memcpy(&x, b + 8 * w, 8);
+        m |= ((x * 0x0102040810204080ull) >> 56) << (8 * w);
+    }
+    return m;
+}
+
+/// Classes of 64 distance estimates (the loops vectorise).
+template <class S>
+Classes classify(const S* est, const Bands<S>& b) {
+    alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
+    for (int nb = 0; nb < 64; ++nb) {
+        const S e = est[nb];
+        // Bitwise & and | (not && and ||): no branches, so the loop vectorises.
+        br[nb] = uint8_t(e > b.r_hi);
+        be[nb] = uint8_t(e > b.eps_hi);
+        sn[nb] = uint8_t((e > b.eps_hi) & (e < b.r_lo));
+        sa[nb] = uint8_t(e < b.eps_lo);
+    }
+    return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
+}
+
+/// The same for a sphere of radius R from squared centre distances q (|sqrt(q) - R| against
+/// a band t is q against (R -+ t)^2, with no square root per node).
+template <class S>
+Classes classify_sphere(const S* q, S R, const Bands<S>& b) {
+    // Squared bounds of the shell |rho - R| < t: (R - t)^2 < q < (R + t)^2 (inner bound
+    // only when R > t).
+    auto inner2 = [R](S t) { return R > t ? (R - t) * (R - t) : S(-1); };
+    auto outer2 = [R](S t) { return (R + t) * (R + t); };
+    const S eps_lo_in = inner2(b.eps_lo), eps_lo_out = outer2(b.eps_lo);
+    const S eps_hi_in = inner2(b.eps_hi), eps_hi_out = outer2(b.eps_hi);
+    const S r_lo_in = inner2(b.r_lo), r_lo_out = outer2(b.r_lo);
+    const S r_hi_in = inner2(b.r_hi), r_hi_out = outer2(b.r_hi);
+    const bool any_absorbed = b.eps_lo > S(0);
+    alignas(64) uint8_t br[64], be[64], sn[64], sa[64];
+    for (int nb = 0; nb < 64; ++nb) {
+        const S e = q[nb];
+        br[nb] = uint8_t((e > r_hi_out) | (e < r_hi_in));
+        be[nb] = uint8_t((e > eps_hi_out) | (e < eps_hi_in));
+        sn[nb] = uint8_t(((e > eps_hi_out) | (e < eps_hi_in)) & (e < r_lo_out) & (e > r_lo_in));
+        sa[nb] = uint8_t(any_absorbed & (e < eps_lo_out) & (e > eps_lo_in));
+    }
+    return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
+}
+
 /// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r].
 template <class S>
 uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, int32_t bi,
@@ -91,32 +235,45 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     // Only the class of a node's minimum counts: at most eps (absorbing), in (eps, r], above r.
     // A node in (eps, r] keeps its class under any distance above eps, so a planar primitive
     // whose plane is farther than eps (with the margin) cannot change it.
-    const S plane_eps = L.eps + S(1e-5) * mag;
-    // Primitives already taken (a primitive listed in several cells counts once).
+    const S tol = S(1e-5) * mag;
+    const S plane_eps = L.eps + tol;
+    // An estimate of a distance by another formula (or the same one vectorised) differs from
+    // distance_to_prim's by far less than tol: it classes a node on its own unless it lies
+    // within tol of r or eps.
+    const Bands<S> bands{L.eps - tol, plane_eps, L.r - tol, plane_r};
+    // The class as two masks over the brick's 64 node slots: some primitive within eps
+    // (absorbing), some within r. Stored: near and not absorbed.
+    uint64_t near = 0, absorbed = 0, valid = 0;
+    alignas(64) S xs[64], ys[64], zs[64], est[64];
+    bool have_nodes = false;
+    // Primitives already taken (a primitive listed in several cells counts once): a bit per
+    // primitive id below taken_bits, a short list for the others.
+    constexpr uint32_t taken_bits = 1024;
+    uint64_t taken[taken_bits / 64] = {};
     constexpr int max_seen = 64;
     uint32_t seen[max_seen];
     int n_seen = 0;
-    S dmin[64];
-    for (S& d : dmin) d = std::numeric_limits<S>::max();
-    bool any = false;
     for (int32_t z = c0[2]; z <= c1[2]; ++z)
         for (int32_t y = c0[1]; y <= c1[1]; ++y)
             for (int32_t x = c0[0]; x <= c1[0]; ++x) {
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t it = g.cell_start[c]; it < g.cell_start[c + 1]; ++it) {
                     const uint32_t id = g.items[it];
-                    bool again = false;
-                    for (int k = 0; k < n_seen && !again; ++k) again = seen[k] == id;
-                    if (again) continue;
-                    if (n_seen < max_seen) seen[n_seen++] = id;
-                    const Prim<S>& p = g.prims[id];
-                    S gap2 = S(0);
-                    for (int a = 0; a < 3; ++a) {
-                        const S e = std::max(std::max(p.lo[a] - bhi[a], blo[a] - p.hi[a]), S(0));
-                        gap2 += e * e;
+                    if (id < taken_bits) {
+                        uint64_t& word = taken[id / 64];
+                        const uint64_t bit = uint64_t(1) << (id % 64);
+                        if (word & bit) continue;
+                        word |= bit;
+                    } else {
+                        bool again = false;
+                        for (int k = 0; k < n_seen && !again; ++k) again = seen[k] == id;
+                        if (again) continue;
+                        if (n_seen < max_seen) seen[n_seen++] = id;
                     }
-                    if (gap2 > reach_r * reach_r) continue;
-                    if (p.kind == prim_sphere) {
+                    const Prim<S>& p = g.prims[id];
+                    if (box_gap2(p.lo, p.hi, blo, bhi) > reach_r * reach_r) continue;
+                    const bool sphere = p.kind == prim_sphere;
+                    if (sphere) {
                         // The shell R - r .. R + r around the centre must meet the box.
                         S near2 = S(0), far2 = S(0);
                         for (int a = 0; a < 3; ++a) {
@@ -141,29 +298,81 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                         half.z * std::fabs(nrm.z);
                         if (std::fabs(dot(nrm, mid) - off) > reach + reach_r) continue;
                     }
-                    any = true;
-                    for (int32_t k = n0[2]; k <= n1[2]; ++k)
-                        for (int32_t j = n0[1]; j <= n1[1]; ++j)
-                            for (int32_t i = n0[0]; i <= n1[0]; ++i) {
-                                const int nb = (((k & 3) * 4) + (j & 3)) * 4 + (i & 3);
-                                const Vec3<S> node(L.origin.x + L.h * S(i),
-                                                   L.origin.y + L.h * S(j),
-                                                   L.origin.z + L.h * S(k));
-                                const S dm = dmin[nb];
-                                if (dm <= L.eps) continue;
-                                if (planar) {
-                                    const S pd = std::fabs(dot(nrm, node) - off);
-                                    if (pd > plane_r || (dm <= L.r && pd > plane_eps)) continue;
-                                }
-                                dmin[nb] = std::min(dmin[nb], distance_to_prim(g, s, p, node));
+                    if (!have_nodes) {
+                        have_nodes = true;
+                        valid = brick_nodes(L, n0, n1, xs, ys, zs);
+                    }
+                    const uint64_t todo = valid & ~absorbed;
+                    uint64_t exact = todo, inside_mask = 0;
+                    if (planar || sphere) {
+                        // est: the plane distance (for a planar primitive a lower bound of the
+                        // distance, and the distance where the node projects inside a
+                        // polygon) or the sphere distance.
+                        Classes cls;
+                        if (planar) {
+                            for (int nb = 0; nb < 64; ++nb)
+                                est[nb] = std::fabs(nrm.x * xs[nb] + nrm.y * ys[nb] +
+                                                    nrm.z * zs[nb] - off);
+                            cls = classify(est, bands);
+                        } else {
+                            for (int nb = 0; nb < 64; ++nb) {
+                                const S dx = xs[nb] - p.a.x, dy = ys[nb] - p.a.y,
+                                        dz = zs[nb] - p.a.z;
+                                est[nb] = dx * dx + dy * dy + dz * dz;
                             }
+                            cls = classify_sphere(est, p.b.x, bands);
+                        }
+                        const uint64_t cand = todo & ~(cls.beyond_r | (near & cls.beyond_eps));
+                        uint64_t settled = sphere ? cand : 0;  // est is the distance
+                        const int ua = int(p.b.y), va = int(p.b.z);
+                        if (p.kind == prim_polygon && cand &&
+                            outline_misses_rect(p, g.poly2d, blo[ua] - tol, bhi[ua] + tol,
+                                                blo[va] - tol, bhi[va] + tol)) {
+                            // No edge comes within tol of the brick's (u, v) rectangle: its
+                            // nodes all lie on one side of the outline, far enough for the
+                            // inside test to be exact, so one test serves them all.
+                            const int nb = __builtin_ctzll(cand);
+                            const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                            inside_mask = projects_inside_polygon(g, p, node) ? cand : 0;
+                            settled = inside_mask;
+                        } else if (p.kind == prim_polygon) {
+                            // The inside test depends on u, v only: one per column of the
+                            // brick along the dropped axis.
+                            for (int cu = 0; cu < 4; ++cu)
+                                for (int cv = 0; cv < 4; ++cv) {
+                                    const uint64_t col =
+                                        slots.on[ua][cu] & slots.on[va][cv] & cand;
+                                    if (!col) continue;
+                                    const int nb = __builtin_ctzll(col);
+                                    const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                                    if (projects_inside_polygon(g, p, node)) inside_mask |= col;
+                                }
+                            settled = inside_mask;
+                        }
+                        absorbed |= settled & cls.sure_absorbed;
+                        near |= settled & cls.sure_near;
+                        exact = cand & ~(settled & (cls.sure_absorbed | cls.sure_near));
+                    }
+                    for (; exact; exact &= exact - 1) {
+                        const int nb = __builtin_ctzll(exact);
+                        const uint64_t bit = uint64_t(1) << nb;
+                        const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+                        if (p.kind != prim_box && !(inside_mask & bit)) {
+                            // A surface lies in its bounding box, so the gap to the box
+                            // bounds the distance from below; it often settles the node
+                            // before a costly exact distance (outline, triangle, sphere).
+                            const S gap = std::sqrt(box_gap2(p.lo, p.hi, node, node));
+                            if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
+                        }
+                        const S d = p.kind == prim_polygon
+                                        ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
+                                        : distance_to_prim(g, s, p, node);
+                        if (d <= L.eps) absorbed |= bit;
+                        if (d <= L.r) near |= bit;
+                    }
                 }
             }
-    if (!any) return 0;
-    uint64_t m = 0;
-    for (int nb = 0; nb < 64; ++nb)
-        if (dmin[nb] > L.eps && dmin[nb] <= L.r) m |= uint64_t(1) << nb;
-    return m;
+    return near & ~absorbed;
 }
 
 /// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
