@@ -23,6 +23,12 @@ run lmm-sweep --csv "$out/lmm-sweep" "$@"
 run lmm-scaling --out "$out/lmm-scaling" "$@"
 
 sections=(lmm-bench lmm-sweep lmm-scaling)
+# Peers (Embree 3, POV-Ray): built only where Embree is installed.
+if [ -x "$build/lmm-peers" ]; then
+    run lmm-peers --out "$out/lmm-peers" "$@"
+    sections+=(lmm-peers)
+fi
+
 {
     for s in "${sections[@]}"; do cat "$out/$s.md"; echo; done
 } >"$out/summary.md"
