@@ -17,16 +17,6 @@ namespace {
 
 constexpr double ambient = 0.05;
 
-/// Geometric tolerance of the oracle: 2e-5 of the scene's extent, above the library's spawn
-/// offset (128 float epsilons = 1.5e-5 of the extent) and far above float rounding of the
-/// coordinates (1e-7 of the extent per operation).
-double oracle_tol(const Grid& g) {
-    const oracle::V3 lo = oracle::v3(g.bounds_min), hi = oracle::v3(g.bounds_max);
-    double mag = oracle::len(hi - lo);
-    for (int k = 0; k < 3; ++k) mag = std::max({mag, std::fabs(lo[k]), std::fabs(hi[k])});
-    return 2e-5 * mag;
-}
-
 /// Runs both methods on both paths and holds every decided pixel to the oracle. The oracle
 /// must decide most pixels, or the test would say little: at least `min_decided`.
 void expect_oracle(Case& c, double min_decided = 0.8) {

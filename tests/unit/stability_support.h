@@ -53,6 +53,17 @@ struct OracleCheck {
 /// n.l < 1e-3, which only grazing light reaches.
 constexpr double radiance_tol = 1e-5;
 
+/// Geometric tolerance of the oracle: 2e-5 of the scene's extent (the larger of the bounding
+/// box diagonal and the largest coordinate, as the library measures it), above the library's
+/// spawn offset (128 float epsilons = 1.5e-5 of the extent) and far above float rounding of
+/// the coordinates (1e-7 of the extent per operation).
+inline double oracle_tol(const Grid& g) {
+    const oracle::V3 lo = oracle::v3(g.bounds_min), hi = oracle::v3(g.bounds_max);
+    double mag = oracle::len(hi - lo);
+    for (int k = 0; k < 3; ++k) mag = std::max({mag, std::fabs(lo[k]), std::fabs(hi[k])});
+    return 2e-5 * mag;
+}
+
 inline OracleCheck check_against_oracle(const Scene& s, const Rendered& r, double ambient,
                                         double tol) {
     const oracle::Lattice L = oracle::lattice_of(r.lmm_prep.grid, r.lmm_prep.mesh);
