@@ -2,6 +2,7 @@
 #include "diag.h"
 #include "lmm/render.h"
 #include "path_entry.h"
+#include "scene_check.h"
 
 namespace lmm {
 using detail::fail;
@@ -41,6 +42,7 @@ Status light_mesh_compute(const SceneDesc& scene, const Grid& grid, const LightM
     if (mesh.light_count != scene.light_count)
         return fail(diag, Status::invalid_argument, "light mesh: built for %u lights, scene has %u",
                     mesh.light_count, scene.light_count);
+    if (Status st = detail::validate_lights(scene, diag); st != Status::ok) return st;
     // The node payload is the only part light_mesh_compute writes; it lives in caller memory.
     void* data = const_cast<void*>(mesh.data);
     if (path == Path::reference) detail::light_mesh_compute_reference(scene, grid.data, data, b0, b1);
@@ -69,6 +71,9 @@ Status render_rows(const SceneDesc& scene, const Grid& grid, const LightMesh* me
     if (scene.light_count > uint32_t(max_lights))
         return fail(diag, Status::out_of_range, "%u lights, this build shades at most %d",
                     scene.light_count, max_lights);
+    // The scene's shading numbers are read afresh from `scene`, which may have changed since
+    // the grid was built (O(materials + lights), cheap beside any row).
+    if (Status st = detail::validate_shading(scene, diag); st != Status::ok) return st;
     if (y0 > y1 || y1 > scene.camera.height)
         return fail(diag, Status::out_of_range, "rows [%u, %u) not in [0, %u)", y0, y1,
                     scene.camera.height);

@@ -3,6 +3,7 @@
 
 #include "diag.h"
 #include "lmm/scene.h"
+#include "scene_check.h"
 
 namespace lmm {
 using detail::fail;
@@ -28,6 +29,66 @@ bool zero_area(const Float3& a, const Float3& b, const Float3& c) {
 
 }  // namespace
 
+namespace detail {
+
+Status validate_materials(const SceneDesc& s, Diagnostic* diag) {
+    if (s.material_count && !s.materials)
+        return fail(diag, Status::invalid_argument, "scene: an array with a count is null");
+    for (uint32_t i = 0; i < s.material_count; ++i) {
+        const Material& m = s.materials[i];
+        if (!finite3(m.colour) || !finite(m.kd) || !finite(m.ks) || !finite(m.shine) ||
+            !finite(m.t) || !finite(m.ior))
+            return fail(diag, Status::invalid_argument, "material %u: not a finite number", i);
+        // The SPD writes ior 0 for opaque materials: ior matters only where T > 0.
+        if (m.kd < 0 || m.ks < 0 || m.shine < 0 || m.t < 0 || m.t > 1 || (m.t > 0 && !(m.ior > 0)))
+            return fail(diag, Status::invalid_argument,
+                        "material %u: needs kd, ks, shine >= 0, 0 <= T <= 1, ior > 0 where T > 0",
+                        i);
+    }
+    return Status::ok;
+}
+
+Status validate_lights(const SceneDesc& s, Diagnostic* diag) {
+    if (s.light_count && !s.lights)
+        return fail(diag, Status::invalid_argument, "scene: an array with a count is null");
+    for (uint32_t i = 0; i < s.light_count; ++i)
+        if (!finite3(s.lights[i].position) || !finite3(s.lights[i].intensity))
+            return fail(diag, Status::invalid_argument, "light %u: not a finite number", i);
+    return Status::ok;
+}
+
+/// Background and camera.
+Status validate_view(const SceneDesc& s, Diagnostic* diag) {
+    if (!finite3(s.background))
+        return fail(diag, Status::invalid_argument, "background: not a finite number");
+    const Camera& c = s.camera;
+    if (!finite3(c.from) || !finite3(c.at) || !finite3(c.up) || !finite(c.angle_deg))
+        return fail(diag, Status::invalid_argument, "camera: not a finite number");
+    if (!(c.angle_deg > 0 && c.angle_deg < 180))
+        return fail(diag, Status::invalid_argument, "camera: angle %g not in (0, 180)",
+                    double(c.angle_deg));
+    if (c.width < 1 || c.height < 2 || c.width > 65536 || c.height > 65536)
+        return fail(diag, Status::invalid_argument,
+                    "camera: resolution %ux%u (width 1..65536, height 2..65536)", c.width,
+                    c.height);
+    const double fx = double(c.at.x) - double(c.from.x), fy = double(c.at.y) - double(c.from.y),
+                 fz = double(c.at.z) - double(c.from.z);
+    const double ux = c.up.x, uy = c.up.y, uz = c.up.z;
+    const double rx = fy * uz - fz * uy, ry = fz * ux - fx * uz, rz = fx * uy - fy * ux;
+    if (fx * fx + fy * fy + fz * fz == 0.0 || rx * rx + ry * ry + rz * rz == 0.0)
+        return fail(diag, Status::invalid_argument,
+                    "camera: from equals at, or up is parallel to the view direction");
+    return Status::ok;
+}
+
+Status validate_shading(const SceneDesc& s, Diagnostic* diag) {
+    if (Status st = validate_materials(s, diag); st != Status::ok) return st;
+    if (Status st = validate_lights(s, diag); st != Status::ok) return st;
+    return validate_view(s, diag);
+}
+
+}  // namespace detail
+
 Status scene_validate(const SceneDesc& s, Diagnostic* diag) {
     if ((s.sphere_count && !s.spheres) || (s.triangle_count && !s.triangles) ||
         (s.polygon_count && !s.polygons) || (s.box_count && !s.boxes) ||
@@ -40,17 +101,7 @@ Status scene_validate(const SceneDesc& s, Diagnostic* diag) {
     if (prims >= (1u << 24))
         return fail(diag, Status::out_of_range, "scene: %llu primitives, at most 16777215",
                     static_cast<unsigned long long>(prims));
-    for (uint32_t i = 0; i < s.material_count; ++i) {
-        const Material& m = s.materials[i];
-        if (!finite3(m.colour) || !finite(m.kd) || !finite(m.ks) || !finite(m.shine) ||
-            !finite(m.t) || !finite(m.ior))
-            return fail(diag, Status::invalid_argument, "material %u: not a finite number", i);
-        // The SPD writes ior 0 for opaque materials: ior matters only where T > 0.
-        if (m.kd < 0 || m.ks < 0 || m.shine < 0 || m.t < 0 || m.t > 1 || (m.t > 0 && !(m.ior > 0)))
-            return fail(diag, Status::invalid_argument,
-                        "material %u: needs kd, ks, shine >= 0, 0 <= T <= 1, ior > 0 where T > 0",
-                        i);
-    }
+    if (Status st = detail::validate_materials(s, diag); st != Status::ok) return st;
     for (uint32_t i = 0; i < s.sphere_count; ++i) {
         const Sphere& p = s.spheres[i];
         if (!finite3(p.centre) || !finite(p.radius))
@@ -101,29 +152,8 @@ Status scene_validate(const SceneDesc& s, Diagnostic* diag) {
         if (Status st = check_material(s, b.material, "box", i, diag); st != Status::ok)
             return st;
     }
-    for (uint32_t i = 0; i < s.light_count; ++i)
-        if (!finite3(s.lights[i].position) || !finite3(s.lights[i].intensity))
-            return fail(diag, Status::invalid_argument, "light %u: not a finite number", i);
-    if (!finite3(s.background))
-        return fail(diag, Status::invalid_argument, "background: not a finite number");
-    const Camera& c = s.camera;
-    if (!finite3(c.from) || !finite3(c.at) || !finite3(c.up) || !finite(c.angle_deg))
-        return fail(diag, Status::invalid_argument, "camera: not a finite number");
-    if (!(c.angle_deg > 0 && c.angle_deg < 180))
-        return fail(diag, Status::invalid_argument, "camera: angle %g not in (0, 180)",
-                    double(c.angle_deg));
-    if (c.width < 1 || c.height < 2 || c.width > 65536 || c.height > 65536)
-        return fail(diag, Status::invalid_argument,
-                    "camera: resolution %ux%u (width 1..65536, height 2..65536)", c.width,
-                    c.height);
-    const double fx = double(c.at.x) - double(c.from.x), fy = double(c.at.y) - double(c.from.y),
-                 fz = double(c.at.z) - double(c.from.z);
-    const double ux = c.up.x, uy = c.up.y, uz = c.up.z;
-    const double rx = fy * uz - fz * uy, ry = fz * ux - fx * uz, rz = fx * uy - fy * ux;
-    if (fx * fx + fy * fy + fz * fz == 0.0 || rx * rx + ry * ry + rz * rz == 0.0)
-        return fail(diag, Status::invalid_argument,
-                    "camera: from equals at, or up is parallel to the view direction");
-    return Status::ok;
+    if (Status st = detail::validate_lights(s, diag); st != Status::ok) return st;
+    return detail::validate_view(s, diag);
 }
 
 }  // namespace lmm
