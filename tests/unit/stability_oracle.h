@@ -275,7 +275,9 @@ inline Lattice lattice_of(const Grid& g, const LightMesh& mesh) {
 /// Both methods at every pixel. `tol` is the distance below which the oracle does not trust a
 /// geometric decision (scene units; above the library's spawn offset); decisions against eps
 /// (the front plane and the eps shell, where nodes on a face lie at distance 0) use eps / 4.
-inline std::vector<Pixel> evaluate(const Scene& s, const Lattice& L, double ambient, double tol) {
+/// Without `with_lmm`, D(P) is not formed (Pixel::lmm is RRTA's value).
+inline std::vector<Pixel> evaluate(const Scene& s, const Lattice& L, double ambient, double tol,
+                                   bool with_lmm = true) {
     const double tol_eps = 0.25 * L.eps;
     const Camera& c = s.camera;
     const V3 from = v3(c.from), fwd = unit(v3(c.at) - from);
@@ -325,7 +327,7 @@ inline std::vector<Pixel> evaluate(const Scene& s, const Lattice& L, double ambi
                 p.unlit[k] = float(base[k]), p.lit[k] = float(base[k] + lit[k]);
                 p.rrta[k] = p.lmm[k] = float(base[k] + rr[k]);
             }
-            if (!p.lmm_points) continue;
+            if (!p.lmm_points || !with_lmm) continue;
             // D(P): nodes within r, in front by more than eps, stored (not within eps of a
             // surface), visible from P; mean of their bytes per light.
             std::vector<double> sum(s.lights.size(), 0.0);
