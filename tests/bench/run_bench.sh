@@ -19,8 +19,9 @@ run() {  # run NAME ARGS...: one program, its Markdown on stdout and in OUT/NAME
 }
 
 run lmm-bench --csv "$out/lmm-bench" "$@"
+run lmm-stability --out "$out/lmm-stability" "$@"
 
-sections=(lmm-bench)
+sections=(lmm-bench lmm-stability)
 {
     for s in "${sections[@]}"; do cat "$out/$s.md"; echo; done
 } >"$out/summary.md"

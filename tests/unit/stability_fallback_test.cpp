@@ -40,7 +40,9 @@ TEST_P(FallbackSweep, FallbackPointsAreExactlyRrta) {
     }
     // With kI = 0.5 and h = 0.3 the first lattice plane above the floor lies at r exactly
     // and the floor's D(P) empties (to rounding): the sweep includes real fallbacks.
-    if (sw.ki <= 1.0f) EXPECT_GT(fallbacks_seen, 0u);
+    if (sw.ki <= 1.0f) {
+        EXPECT_GT(fallbacks_seen, 0u);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Stability, FallbackSweep,

@@ -40,7 +40,9 @@ void expect_oracle(Case& c, double min_decided = 0.8) {
         EXPECT_EQ(k.fallback_not_rrta, 0u) << c.id << " " << pn;
         // Not vacuous: outside the closed rooms, the decided pixels include soft shadow, where
         // a wrong D(P) would show.
-        if (c.id.rfind("room_", 0) != 0) EXPECT_GT(k.penumbra_decided, 20u) << c.id << " " << pn;
+        if (c.id.rfind("room_", 0) != 0) {
+            EXPECT_GT(k.penumbra_decided, 20u) << c.id << " " << pn;
+        }
         // Only eye rays shade opaque diffuse scenes, so the counters are per pixel, up to the
         // pixels the oracle left undecided (glass cases spawn more rays and are not counted).
         if (c.id != "light_in_glass") {

@@ -20,6 +20,7 @@ struct Case {
     std::string id, title;
     Scene scene;
     float h = default_h, ki = default_ki;
+    double wall = -1;  // wall thickness of the room and wall cases
 };
 
 inline Scene floor_scene(uint32_t w, uint32_t hgt) {
@@ -120,10 +121,12 @@ inline std::vector<Case> oracle_cases(uint32_t w, uint32_t hgt) {
                  {"two_r", 2 * r, "2 r thick"}};
     for (const auto& wl : walls)
         v.push_back({std::string("room_") + wl.id,
-                     std::string("closed room, walls ") + wl.what, closed_room(wl.t, true, w, hgt)});
+                     std::string("closed room, walls ") + wl.what, closed_room(wl.t, true, w, hgt),
+                     default_h, default_ki, wl.t});
     for (const auto& wl : walls)
         v.push_back({std::string("wall_") + wl.id,
-                     std::string("wall on the floor, ") + wl.what, wall_on_floor(wl.t, w, hgt)});
+                     std::string("wall on the floor, ") + wl.what, wall_on_floor(wl.t, w, hgt),
+                     default_h, default_ki, wl.t});
     v.push_back({"sphere_on_floor", "sphere resting on the floor; sphere and box closer than r",
                  sphere_on_floor(w, hgt)});
     v.push_back({"sphere_on_floor_ki1_5", "the same, kI = 1.5", sphere_on_floor(w, hgt, 1.5 * h)});

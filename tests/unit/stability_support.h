@@ -1,114 +1,19 @@
-// Helpers of the stability tests: render a case with both methods on one path, and hold the
-// library's pictures to the oracle (stability_oracle.h) pixel by pixel.
+// gtest wrappers of stability_render.h for the stability tests.
 #pragma once
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <string>
 
-#include "render_job.h"
-#include "stability_scenes.h"
+#include "stability_render.h"
 
 namespace lmm::stability {
 
-struct Rendered {
-    host::Prepared rrta_prep, lmm_prep;
-    host::Frame rrta, lmm;
-};
-
 inline ::testing::AssertionResult render_both(const SceneDesc& sc, Path path, float h, float ki,
                                               Rendered* out, double ambient = 0.05) {
-    for (Method m : {Method::rrta, Method::lmm}) {
-        host::JobOptions o;
-        o.method = m, o.path = path, o.h = h, o.ki = ki, o.ambient = float(ambient);
-        o.threads = 2;
-        std::string err;
-        host::Prepared& p = m == Method::rrta ? out->rrta_prep : out->lmm_prep;
-        host::Frame& f = m == Method::rrta ? out->rrta : out->lmm;
-        if (!host::run(sc, o, &p, &f, &err))
-            return ::testing::AssertionFailure()
-                   << (m == Method::rrta ? "rrta: " : "lmm: ") << err;
-    }
+    std::string err;
+    if (!render_pair(sc, path, h, ki, out, &err, ambient))
+        return ::testing::AssertionFailure() << err;
     return ::testing::AssertionSuccess();
-}
-
-/// What the comparison with the oracle found on one path.
-struct OracleCheck {
-    size_t pixels = 0, decided = 0, lmm_points_decided = 0, lmm_points_undecided = 0;
-    size_t fallbacks_decided = 0;       // decided pixels with m = 0
-    size_t hit_undecided = 0;           // undecided pixels whose eye ray hit a surface
-    size_t penumbra_decided = 0;        // decided pixels where the oracle's LMM is strictly
-                                        // between its unlit and lit values (soft shadow)
-    size_t rrta_off = 0, lmm_off = 0;   // decided pixels off by more than the tolerance
-    size_t fallback_not_rrta = 0;       // decided m = 0 pixels whose LMM differs from RRTA
-    double worst_rrta = 0, worst_lmm = 0;
-    std::string first_lmm_off;
-    size_t why[10] = {};               // undecided pixels by reason (Pixel::why)          // description of the first offending pixel
-};
-
-/// Radiance tolerance: float rounding of A Kd c + sum I Kd c (n.l) vbar (a few ulps of values
-/// below 2) plus the float hit point's effect on n.l (relative 1e-6 of the coordinates over a
-/// light distance of at least 1): about 2e-6; 1e-5 leaves a factor 5. A single node more or
-/// less in D(P) changes vbar by at least 1 / (255 m) of Kd c (n.l) I, far above it except at
-/// n.l < 1e-3, which only grazing light reaches.
-constexpr double radiance_tol = 1e-5;
-
-/// Geometric tolerance of the oracle: 2e-5 of the scene's extent (the larger of the bounding
-/// box diagonal and the largest coordinate, as the library measures it), above the library's
-/// spawn offset (128 float epsilons = 1.5e-5 of the extent) and far above float rounding of
-/// the coordinates (1e-7 of the extent per operation).
-inline double oracle_tol(const Grid& g) {
-    const oracle::V3 lo = oracle::v3(g.bounds_min), hi = oracle::v3(g.bounds_max);
-    double mag = oracle::len(hi - lo);
-    for (int k = 0; k < 3; ++k) mag = std::max({mag, std::fabs(lo[k]), std::fabs(hi[k])});
-    return 2e-5 * mag;
-}
-
-inline OracleCheck check_against_oracle(const Scene& s, const Rendered& r, double ambient,
-                                        double tol) {
-    const oracle::Lattice L = oracle::lattice_of(r.lmm_prep.grid, r.lmm_prep.mesh);
-    const std::vector<oracle::Pixel> px = oracle::evaluate(s, L, ambient, tol);
-    OracleCheck c;
-    c.pixels = px.size();
-    for (size_t i = 0; i < px.size(); ++i) {
-        const oracle::Pixel& p = px[i];
-        if (!p.decided) {
-            ++c.why[p.why];
-            c.lmm_points_undecided += p.lmm_points;
-            c.hit_undecided += p.hit;
-            continue;
-        }
-        ++c.decided;
-        c.lmm_points_decided += p.lmm_points;
-        c.fallbacks_decided += p.fallback;
-        c.penumbra_decided += p.lmm[0] > p.unlit[0] + 1e-4f && p.lmm[0] < p.lit[0] - 1e-4f;
-        bool rrta_bad = false, lmm_bad = false, fb_bad = false;
-        for (int k = 0; k < 3; ++k) {
-            const double er = std::fabs(double(r.rrta.rgb[3 * i + k]) - double(p.rrta[k]));
-            const double el = std::fabs(double(r.lmm.rgb[3 * i + k]) - double(p.lmm[k]));
-            c.worst_rrta = std::max(c.worst_rrta, er);
-            c.worst_lmm = std::max(c.worst_lmm, el);
-            if (!(er <= radiance_tol)) rrta_bad = true;
-            if (!(el <= radiance_tol)) lmm_bad = true;
-            if (p.fallback && r.lmm.rgb[3 * i + k] != r.rrta.rgb[3 * i + k]) fb_bad = true;
-        }
-        if (lmm_bad) {
-            if (c.first_lmm_off.empty()) {
-                char b[300];
-                std::snprintf(b, sizeof b,
-                              "pixel (%zu, %zu) P = (%.4f %.4f %.4f) m = %d: lmm %.6f oracle "
-                              "%.6f (rrta %.6f, unlit %.6f, lit %.6f)",
-                              i % s.camera.width, i / s.camera.width, p.P.x, p.P.y, p.P.z, p.m,
-                              double(r.lmm.rgb[3 * i]), double(p.lmm[0]), double(p.rrta[0]),
-                              double(p.unlit[0]), double(p.lit[0]));
-                c.first_lmm_off = b;
-            }
-            ++c.lmm_off;
-        }
-        c.rrta_off += rrta_bad;
-        c.fallback_not_rrta += fb_bad;
-    }
-    return c;
 }
 
 }  // namespace lmm::stability
