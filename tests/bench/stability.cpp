@@ -270,27 +270,8 @@ void scale_section(const Options& o) {
                 die(std::string("scale ") + p.name);
             const img::ImageError er = img::compare_images(r.rrta.rgb.data(), ref.rrta.rgb.data(), npx);
             const img::ImageError el = img::compare_images(r.lmm.rgb.data(), ref.lmm.rgb.data(), npx);
-            // The outside-the-neighbourhood count of the unit test, inline.
             auto outside = [&](const std::vector<float>& a, const std::vector<float>& b) {
-                size_t n = 0;
-                for (int y = 0; y < int(o.h); ++y)
-                    for (int x = 0; x < int(o.w); ++x) {
-                        bool bad = false;
-                        for (int k = 0; k < 3; ++k) {
-                            int lo = 255, hi = 0;
-                            for (int dy = -1; dy <= 1; ++dy)
-                                for (int dx = -1; dx <= 1; ++dx) {
-                                    const int xx = std::clamp(x + dx, 0, int(o.w) - 1);
-                                    const int yy = std::clamp(y + dy, 0, int(o.h) - 1);
-                                    const int c = img::linear_to_srgb8(b[(size_t(yy) * o.w + xx) * 3 + k]);
-                                    lo = std::min(lo, c), hi = std::max(hi, c);
-                                }
-                            const int c = img::linear_to_srgb8(a[(size_t(y) * o.w + x) * 3 + k]);
-                            bad |= c < lo - 1 || c > hi + 1;
-                        }
-                        n += bad;
-                    }
-                return n;
+                return outside_neighbourhood(a, b, int(o.w), int(o.h));
             };
             const Grid& g = r.lmm_prep.grid;
             double mag = 0, diag2 = 0;

@@ -40,6 +40,12 @@ void expect_oracle(Case& c, double min_decided = 0.8) {
         EXPECT_EQ(k.fallback_not_rrta, 0u) << c.id << " " << pn;
         // Not vacuous: outside the closed rooms, the decided pixels include soft shadow, where
         // a wrong D(P) would show.
+        // Nodes inside closed solids (the thick walls, the spheres, the box) lie within r of
+        // decided pixels at their concave corners, where step 3 must drop them: the cases do
+        // exercise it (tens of pixels at 80x60).
+        if (c.id == "wall_two_r" || c.id == "room_two_r" || c.id == "sphere_on_floor") {
+            EXPECT_GT(k.inside_decided, 20u) << c.id << " " << pn;
+        }
         if (c.id.rfind("room_", 0) != 0) {
             EXPECT_GT(k.penumbra_decided, 20u) << c.id << " " << pn;
         }
@@ -132,6 +138,36 @@ TEST(StabilityLeak, LightExactlyOnANode) {
     c.scene.light({-4, 6, 2.5}, {0.5, 0.5, 0.5});
     ASSERT_EQ(double(c.scene.lights[0].position.y), node.y);  // exactly representable here
     expect_oracle(c, 0.7);
+}
+
+// The camera inside a semitransparent sphere (T = 0.5, ior = 1, no diffuse or specular term):
+// every eye ray leaves the sphere unbent with weight T, so the picture is T times the picture
+// without the sphere, in both methods and both paths. The sphere moves the bounding box's
+// maximum only, so the lattice nodes (from the minimum) are the same; the spawn offset grows
+// with the diagonal (by 6 %), so shadow borders may move by a sub-pixel amount: the bound is the
+// 3x3-neighbourhood range of the scaled picture without the sphere.
+TEST(StabilityLeak, CameraInsideASemitransparentSphere) {
+    Scene without = sphere_on_floor(test_w, test_h);
+    Scene with = without;
+    const uint32_t glass = with.mat(0, {1, 1, 1}, 0.5, 1.0, 0);
+    with.ball(oracle::v3(with.camera.from), 0.5, glass);
+    for (Path path : {Path::reference, Path::simd}) {
+        Rendered a, b;
+        ASSERT_TRUE(render_both(without.desc(), path, default_h, default_ki, &a, ambient));
+        ASSERT_TRUE(render_both(with.desc(), path, default_h, default_ki, &b, ambient));
+        for (int m = 0; m < 2; ++m) {
+            std::vector<float> half = m ? a.lmm.rgb : a.rrta.rgb;
+            for (float& v : half) v *= 0.5f;
+            const std::vector<float>& got = m ? b.lmm.rgb : b.rrta.rgb;
+            size_t close = 0;
+            for (size_t i = 0; i < got.size(); ++i) close += std::fabs(got[i] - half[i]) <= 1e-5f;
+            const char* what = m ? "LMM" : "RRTA";
+            EXPECT_EQ(outside_neighbourhood(got, half, int(test_w), int(test_h)), 0u)
+                << what << (path == Path::simd ? " simd" : " reference");
+            EXPECT_GT(double(close), 0.99 * double(got.size())) << what;
+        }
+        EXPECT_EQ(b.rrta.stats.refract_rays, uint64_t(test_w) * test_h);
+    }
 }
 
 }  // namespace

@@ -247,6 +247,8 @@ struct Pixel {
     bool lmm_points = false;  // D(P) formed (some light with n.l > 0)
     bool fallback = false;  // m = 0
     int m = 0;
+    int inside_candidates = 0;  // stored nodes within r and in front of P that lie inside a
+                                // closed solid (sphere or box): step 3 must drop every one
     float rrta[3] = {0, 0, 0}, lmm[3] = {0, 0, 0};
     float unlit[3] = {0, 0, 0}, lit[3] = {0, 0, 0};  // V = 0 and V = 1 for every light
     V3 P, n;
@@ -351,6 +353,12 @@ inline std::vector<Pixel> evaluate(const Scene& s, const Lattice& L, double ambi
                         const double sd = surface_distance(s, xn);
                         if (std::fabs(sd - L.eps) <= tol_eps) undecide(p, 7);
                         if (sd <= L.eps) continue;
+                        for (const auto& b : s.balls) p.inside_candidates += len(xn - b.c) < b.r;
+                        for (const auto& b : s.blocks) {
+                            bool in = true;
+                            for (int a = 0; a < 3; ++a) in &= xn[a] > b.lo[a] && xn[a] < b.hi[a];
+                            p.inside_candidates += in;
+                        }
                         bool fr = false;
                         // Visible: no surface crossed (any T) between P and the node.
                         const V3 o = p.P + p.n * (0.01 * tol);

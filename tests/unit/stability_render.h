@@ -2,10 +2,13 @@
 // pictures to the oracle (stability_oracle.h) pixel by pixel. No gtest here: lmm-stability
 // uses it too (stability_support.h adds the test wrappers).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 #include <string>
 
+#include "image_io.h"
 #include "render_job.h"
 #include "stability_scenes.h"
 
@@ -39,6 +42,7 @@ struct OracleCheck {
     size_t pixels = 0, decided = 0, lmm_points_decided = 0, lmm_points_undecided = 0;
     size_t fallbacks_decided = 0;       // decided pixels with m = 0
     size_t hit_undecided = 0;           // undecided pixels whose eye ray hit a surface
+    size_t inside_decided = 0;          // decided pixels with candidate nodes inside a solid
     size_t penumbra_decided = 0;        // decided pixels where the oracle's LMM is strictly
                                         // between its unlit and lit values (soft shadow)
     size_t rrta_off = 0, lmm_off = 0;   // decided pixels off by more than the tolerance
@@ -83,6 +87,7 @@ inline OracleCheck check_against_oracle(const Scene& s, const Rendered& r, doubl
         ++c.decided;
         c.lmm_points_decided += p.lmm_points;
         c.fallbacks_decided += p.fallback;
+        c.inside_decided += p.inside_candidates > 0;
         c.penumbra_decided += p.lmm[0] > p.unlit[0] + 1e-4f && p.lmm[0] < p.lit[0] - 1e-4f;
         bool rrta_bad = false, lmm_bad = false, fb_bad = false;
         for (int k = 0; k < 3; ++k) {
@@ -111,6 +116,30 @@ inline OracleCheck check_against_oracle(const Scene& s, const Rendered& r, doubl
         c.fallback_not_rrta += fb_bad;
     }
     return c;
+}
+
+/// Pixels of `img` outside the 3x3-neighbourhood range (+-1 code) of `ref`, in 8-bit sRGB: a
+/// sub-pixel shift of edges stays inside it, a speckle (acne, a hole, a lost shadow) does not.
+inline size_t outside_neighbourhood(const std::vector<float>& img, const std::vector<float>& ref,
+                                    int w, int h) {
+    size_t n = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            bool bad = false;
+            for (int k = 0; k < 3; ++k) {
+                int lo = 255, hi = 0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
+                        const int c = img::linear_to_srgb8(ref[(size_t(yy) * size_t(w) + size_t(xx)) * 3 + size_t(k)]);
+                        lo = std::min(lo, c), hi = std::max(hi, c);
+                    }
+                const int c = img::linear_to_srgb8(img[(size_t(y) * size_t(w) + size_t(x)) * 3 + size_t(k)]);
+                bad |= c < lo - 1 || c > hi + 1;
+            }
+            n += bad;
+        }
+    return n;
 }
 
 }  // namespace lmm::stability

@@ -14,7 +14,6 @@
 
 #include <cmath>
 
-#include "image_io.h"
 #include "stability_support.h"
 
 namespace lmm::stability {
@@ -84,29 +83,6 @@ TEST(StabilityScale, LitFloorIsAnalyticAtEveryScale) {
             EXPECT_EQ(r.lmm.stats.lmm_fallbacks, 0u) << what;
         }
     }
-}
-
-/// Pixels of `img` outside the 3x3-neighbourhood range (+-1 code) of `ref`, in 8-bit sRGB.
-size_t outside_neighbourhood(const std::vector<float>& img, const std::vector<float>& ref, int w,
-                             int h) {
-    size_t n = 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            bool bad = false;
-            for (int k = 0; k < 3; ++k) {
-                int lo = 255, hi = 0;
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
-                        const int c = img::linear_to_srgb8(ref[(size_t(yy) * w + xx) * 3 + k]);
-                        lo = std::min(lo, c), hi = std::max(hi, c);
-                    }
-                const int c = img::linear_to_srgb8(img[(size_t(y) * w + x) * 3 + k]);
-                bad |= c < lo - 1 || c > hi + 1;
-            }
-            n += bad;
-        }
-    return n;
 }
 
 TEST(StabilityScale, ScaledSceneIsTheUnscaledPicture) {
