@@ -87,7 +87,7 @@ SourcePrim source_prim(const SceneDesc& s, uint32_t i) {
 }
 
 struct Layout {
-    double bmin[3], cell[3], extent;
+    double bmin[3], cell[3], extent, diagonal;
     int32_t res[3];
     uint32_t prims, cells, smooth, poly_vertices;
     uint64_t items;  // cell entries of this resolution (count_items)
@@ -213,7 +213,7 @@ constexpr int auto_k_min_log2 = -3, auto_k_max_log2 = 6;
 
 /// The scene's box (flat axes widened to a slab) and extent.
 struct SceneBox {
-    double lo[3], size[3], extent, volume;
+    double lo[3], size[3], extent, diagonal, volume;
 };
 
 SceneBox scene_box(const SceneDesc& s, uint32_t prims) {
@@ -230,10 +230,13 @@ SceneBox scene_box(const SceneDesc& s, uint32_t prims) {
     SceneBox b{};
     double diag2 = 0;
     for (int k = 0; k < 3; ++k) b.size[k] = all.hi[k] - all.lo[k], diag2 += b.size[k] * b.size[k];
-    b.extent = std::max(std::sqrt(diag2), maxabs);
-    // Flat scenes (a single polygon) get a slab of a thousandth of the extent, so that the
-    // cell size is never zero.
-    const double min_size = 1e-3 * b.extent;
+    b.diagonal = std::sqrt(diag2);
+    b.extent = std::max(b.diagonal, maxabs);
+    // Flat scenes (a single polygon) get a slab of a thousandth of the diagonal, so that the
+    // cell size is never zero, and at least 8 float ulps of the largest coordinate, so that
+    // the slab exists in float. Not of the extent: 1e4 from the origin that would widen every
+    // axis below 10 units and move the light mesh lattice (its origin is the box minimum).
+    const double min_size = std::max(1e-3 * b.diagonal, 1e-6 * b.extent);
     b.volume = 1;
     for (int k = 0; k < 3; ++k) {
         if (b.size[k] < min_size) {
@@ -353,6 +356,7 @@ Layout make_layout(const SceneDesc& s, const GridParams& gp) {
     L.prims = prim_total(s);
     const SceneBox b = scene_box(s, L.prims);
     L.extent = b.extent;
+    L.diagonal = b.diagonal;
     if (gp.cells_per_primitive > 0) {
         set_resolution(L, b, double(gp.cells_per_primitive), gp.max_resolution);
         L.items = count_items(L, s);
@@ -499,7 +503,7 @@ Status build(const SceneDesc& s, const GridParams& gp, void* mem, size_t bytes, 
     for (int k = 0; k < 3; ++k) g->res[k] = L.res[k];
     g->prim_count = L.prims;
     g->extent = S(L.extent);
-    g->spawn_offset = S(spawn_offset_for_extent(L.extent));
+    g->spawn_offset = S(spawn_offset_for(L.diagonal, L.extent));
     g->cell_start = start;
     g->items = item;
     g->prims = prims;

@@ -1,5 +1,6 @@
 // The grid's layout in memory, as the kernels read it: a header followed by its arrays.
 #pragma once
+#include <algorithm>
 #include "geom/prim.h"
 
 namespace lmm::detail {
@@ -29,15 +30,20 @@ inline const GridData<S>& grid_data(const void* p) {
 }
 
 /// Rays leave a surface from this far off it, along the normal on the side they go to.
-/// Hit points carry a rounding error of a few float ulps of the scene's extent (the largest
-/// coordinate magnitude or the diagonal, whichever is larger), amplified by the intersection
-/// formulas (a sphere root: about an ulp of the distance travelled); 2^7 float epsilons of
-/// the extent is tens of times that error. It must also stay small against the smallest
-/// features: with 2^10, balls.nff (spheres of radius 0.006 on a floor of 24 units) lost 0.5 %
-/// of its reflection rays to the offset (SPD count 174208 against Haines' 175095; 174910 with
-/// 2^7). Every path uses the same value so that their pictures match.
-inline double spawn_offset_for_extent(double extent) {
-    return 128.0 * 1.1920928955078125e-7 * extent;
+/// Hit points carry a rounding error of a few float ulps of their coordinates (at most the
+/// scene's extent, max(diagonal, largest coordinate magnitude)), amplified by the intersection
+/// formulas (a sphere root: about an ulp of the distance travelled, at most about the
+/// diagonal for secondary rays). 2^7 float epsilons of the diagonal is tens of times the
+/// second error, 2^4 of the extent several times the first; the offset is the larger. For a
+/// scene around the origin (extent = diagonal) that is 2^7 epsilons of the extent, as before;
+/// 1e4 from the origin a 17-unit scene gets 0.019 instead of 0.15 units, which had shadow rays
+/// start so far off the floor that the shadows near contacts were lost (lmm-stability, scale
+/// section). It must also stay small against the smallest features: with 2^10, balls.nff
+/// (spheres of radius 0.006 on a floor of 24 units) lost 0.5 % of its reflection rays to the
+/// offset (SPD count 174208 against Haines' 175095; 174910 with 2^7). Every path uses the
+/// same value so that their pictures match.
+inline double spawn_offset_for(double diagonal, double extent) {
+    return 1.1920928955078125e-7 * std::max(128.0 * diagonal, 16.0 * extent);
 }
 
 }  // namespace lmm::detail
