@@ -120,11 +120,13 @@ inline OracleCheck check_against_oracle(const Scene& s, const Rendered& r, doubl
 
 /// Pixels of `img` outside the 3x3-neighbourhood range (+-1 code) of `ref`, in 8-bit sRGB: a
 /// sub-pixel shift of edges stays inside it, a speckle (acne, a hole, a lost shadow) does not.
+/// Pixels whose `skip` byte is set are not counted.
 inline size_t outside_neighbourhood(const std::vector<float>& img, const std::vector<float>& ref,
-                                    int w, int h) {
+                                    int w, int h, const std::vector<char>* skip = nullptr) {
     size_t n = 0;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
+            if (skip && (*skip)[size_t(y) * size_t(w) + size_t(x)]) continue;
             bool bad = false;
             for (int k = 0; k < 3; ++k) {
                 int lo = 255, hi = 0;

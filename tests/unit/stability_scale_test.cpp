@@ -4,12 +4,13 @@
 // (b) The sphere-on-floor scene, scaled about the origin (h with it), equals the unscaled
 // picture up to sub-pixel shifts: every 8-bit channel lies within the range of the unscaled
 // picture's 3x3 neighbourhood, widened by one code (a speckle of acne, a hole or a lost shadow
-// lies outside it). Off centre this does not hold, and is not asserted: the spawn offset is
-// 128 float epsilons of max(diagonal, largest coordinate), 0.15 units at 1e4 from the origin,
-// which moves shadow borders by several pixels (a known failure, docs/bench/stability.md).
-// (c) A scene of 1e-3 units 1e4 from the origin is refused with a clear error, not rendered:
-// its float coordinates have 12 ulps across the scene, and the light mesh's flat-axis slab (a
-// thousandth of the largest coordinate) needs more than 65536 nodes per axis.
+// lies outside it). (c) Moved 1e4 away, the scene is not quite the same scene: its float
+// coordinates are rounded to 2^-10 (up to 4.9e-4 off). RRTA's shadow borders move by a
+// sub-pixel amount, so (b)'s bound holds for RRTA everywhere; LMM's node classes (within r,
+// in front by eps, outside the eps shell) can flip for nodes that close to a class border, so
+// for LMM the bound is asserted on the pixels the oracle decides with a tolerance of 1e-3 (two
+// such roundings). (d) A scene 1e-3 units across 1e4 from the origin (12 float ulps across)
+// renders finite pixels.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -91,34 +92,37 @@ TEST(StabilityScale, ScaledSceneIsTheUnscaledPicture) {
         Rendered ref;
         Scene s0 = base;
         ASSERT_TRUE(render_both(s0.desc(), path, default_h, default_ki, &ref, ambient));
+        // Pixels whose LMM value could change if the geometry moved by 1e-3 (oracle with that
+        // tolerance, on the unmoved scene).
+        const oracle::Lattice L = oracle::lattice_of(ref.lmm_prep.grid, ref.lmm_prep.mesh);
+        const auto px = oracle::evaluate(base, L, ambient, 1e-3);
+        std::vector<char> fragile(px.size());
+        for (size_t i = 0; i < px.size(); ++i) fragile[i] = !px[i].decided;
         for (const Placement& pl : placements) {
-            if (!centred(pl)) continue;
             Scene s = oracle::transformed(base, pl.scale, pl.shift);
             Rendered r;
             ASSERT_TRUE(render_both(s.desc(), path, float(default_h * pl.scale), default_ki, &r,
                                     ambient));
             const std::string what = std::string(pl.name) + (path == Path::simd ? " simd" : " reference");
             EXPECT_EQ(outside_neighbourhood(r.rrta.rgb, ref.rrta.rgb, 64, 48), 0u) << what << " RRTA";
-            EXPECT_EQ(outside_neighbourhood(r.lmm.rgb, ref.lmm.rgb, 64, 48), 0u) << what << " LMM";
+            EXPECT_EQ(outside_neighbourhood(r.lmm.rgb, ref.lmm.rgb, 64, 48,
+                                            centred(pl) ? nullptr : &fragile),
+                      0u)
+                << what << " LMM";
         }
     }
 }
 
-TEST(StabilityScale, TinySceneFarFromTheOriginIsAClearError) {
+TEST(StabilityScale, TinySceneFarFromTheOriginRendersFinite) {
     Scene s = oracle::transformed(sphere_on_floor(32, 24), 1e-3, {1e4, 0, 0});
     const SceneDesc sc = s.desc();
     for (Path path : {Path::reference, Path::simd}) {
-        host::JobOptions o;
-        o.method = Method::lmm, o.path = path, o.h = float(default_h * 1e-3), o.ki = default_ki;
-        host::Prepared p;
-        host::Frame f;
-        std::string err;
-        EXPECT_FALSE(host::run(sc, o, &p, &f, &err));
-        EXPECT_NE(err.find("light mesh: h = "), std::string::npos) << err;
-        EXPECT_NE(err.find("out_of_range"), std::string::npos) << err;
-        // RRTA needs no light mesh and renders.
-        o.method = Method::rrta;
-        EXPECT_TRUE(host::run(sc, o, &p, &f, &err)) << err;
+        Rendered r;
+        ASSERT_TRUE(render_both(sc, path, float(default_h * 1e-3), default_ki, &r, ambient));
+        size_t bad = 0;
+        for (const auto* f : {&r.rrta, &r.lmm})
+            for (float v : f->rgb) bad += !std::isfinite(v);
+        EXPECT_EQ(bad, 0u) << (path == Path::simd ? "simd" : "reference");
     }
 }
 
