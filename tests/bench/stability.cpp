@@ -280,7 +280,9 @@ void scale_section(const Options& o) {
                 mag = std::max({mag, std::fabs(lo), std::fabs(hi)});
                 diag2 += (hi - lo) * (hi - lo);
             }
-            const double offset = 128.0 * std::ldexp(1.0, -23) * std::max(mag, std::sqrt(diag2));
+            // lib/src/geom/grid_data.h: spawn_offset_for(diagonal, extent).
+            const double diag = std::sqrt(diag2), extent = std::max(mag, diag);
+            const double offset = std::ldexp(1.0, -23) * std::max(128.0 * diag, 16.0 * extent);
             t.rows.push_back({p.name, path == Path::simd ? "simd" : "reference",
                               pct(er.bad_pixel_share), pct(el.bad_pixel_share),
                               fmt_u(outside(r.rrta.rgb, ref.rrta.rgb)), fmt_u(outside(r.lmm.rgb, ref.lmm.rgb)),
@@ -294,8 +296,8 @@ void scale_section(const Options& o) {
     t.notes = {"Bad px: SPEC section 5 (8-bit sRGB differs by more than 1). Outside 3x3 range: pixels "
                "whose 8-bit value lies outside the unscaled picture's 3x3 neighbourhood range +-1 "
                "(what acne, holes or lost shadows produce; a sub-pixel shift does not). The spawn "
-               "offset is 128 float epsilons of max(diagonal, largest coordinate), shown in the "
-               "scene's own units divided by the scale (unscaled scene: 2.6e-4).",
+               "offset is max(2^7 float epsilons of the diagonal, 2^4 of the extent = max(diagonal, "
+               "largest coordinate)), shown divided by the scale (unscaled scene: 2.6e-4).",
                "Figure offcentre_shadow_shift.png: RRTA at the origin | RRTA 1e4 away along x | "
                "difference x4 (simd; the reference path gives the same picture, as it uses the "
                "same offset)."};
