@@ -21,8 +21,9 @@ run() {  # run NAME ARGS...: one program, its Markdown on stdout and in OUT/NAME
 run lmm-bench --csv "$out/lmm-bench" "$@"
 run lmm-sweep --csv "$out/lmm-sweep" "$@"
 run lmm-scaling --out "$out/lmm-scaling" "$@"
+run lmm-stability --out "$out/lmm-stability" "$@"
 
-sections=(lmm-bench lmm-sweep lmm-scaling)
+sections=(lmm-bench lmm-sweep lmm-scaling lmm-stability)
 # Peers (Embree 3, POV-Ray): built only where Embree is installed.
 if [ -x "$build/lmm-peers" ]; then
     run lmm-peers --out "$out/lmm-peers" "$@"
