@@ -172,11 +172,24 @@ struct CommonBytes {
     const uint8_t* ref = nullptr;
     bool take(const uint8_t* q) {
         if (!ref) ref = q;
+        return holds(q);
+    }
+    /// Whether some bytes were taken and q equals them: taking q again changes nothing.
+    bool holds(const uint8_t* q) const {
+        if (!ref) return false;
         for (uint32_t li = 0; li < lights; ++li)
             if (q[li] != ref[li]) return false;
         return true;
     }
 };
+
+/// Whether used brick ub is one class (all its stored nodes have its first node's bytes) and
+/// those bytes are already common: then which of its nodes pass steps 1-2 does not matter to
+/// a CommonBytes walk, and the brick needs no geometry.
+template <class S>
+inline bool brick_adds_nothing(const LightMeshData<S>& lm, uint32_t ub, const CommonBytes& c) {
+    return (lm.brick_class[ub] >> 31) && c.holds(lm.q + size_t(lm.node_first[ub]) * lm.lights);
+}
 
 /// The bytes every node that some lane's point could use (steps 1-2) shares, or null when
 /// they differ. Bricks hold two classes of bytes (brick_summary); a class counts when its box
@@ -191,7 +204,7 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t ub = lm.find_brick(bi, bj, bk);
-                if (ub < 0) continue;
+                if (ub < 0 || brick_adds_nothing(lm, uint32_t(ub), common)) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
                 const bool a = num::any(
@@ -363,6 +376,29 @@ inline S near_radius(const GridData<S>& g, const LightMeshData<S>& lm) {
 template <class S>
 int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi, S radius,
                     uint32_t own, bool include_own, uint32_t* out) {
+    const S r2 = radius * radius;
+    // Whether primitive id is near, by its box (and a sphere's centre: its box is loose).
+    auto gap = [](S lo, S hi, S a, S b) { return std::max(std::max(lo - b, a - hi), S(0)); };
+    auto near = [&](uint32_t id) {
+        if (id == own && !include_own) return false;
+        const Prim<S>& p = g.prims[id];
+        const S ex = gap(p.lo.x, p.hi.x, plo.x, phi.x), ey = gap(p.lo.y, p.hi.y, plo.y, phi.y),
+                ez = gap(p.lo.z, p.hi.z, plo.z, phi.z);
+        if (ex * ex + ey * ey + ez * ez > r2) return false;
+        if (p.kind != prim_sphere) return true;
+        const S fx = gap(p.a.x, p.a.x, plo.x, phi.x), fy = gap(p.a.y, p.a.y, plo.y, phi.y),
+                fz = gap(p.a.z, p.a.z, plo.z, phi.z);
+        return std::sqrt(fx * fx + fy * fy + fz * fz) <= radius + p.b.x;
+    };
+    int n = 0;
+    if (g.prim_count <= uint32_t(max_near)) {
+        // A scene this small costs less to scan whole than cell by cell (with duplicates to
+        // drop). The list may gain primitives whose boxes are near but that touch no cell in
+        // reach; segments are tested against them, so visibility is the same.
+        for (uint32_t id = 0; id < g.prim_count; ++id)
+            if (near(id)) out[n++] = id;
+        return n;
+    }
     int32_t lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
         lo[a] = int32_t(std::floor((plo[a] - radius - g.bmin[a]) * g.inv_cell[a]));
@@ -370,26 +406,13 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
         lo[a] = lo[a] < 0 ? 0 : lo[a];
         hi[a] = hi[a] > g.res[a] - 1 ? g.res[a] - 1 : hi[a];
     }
-    const S r2 = radius * radius;
-    int n = 0;
     for (int32_t z = lo[2]; z <= hi[2]; ++z)
         for (int32_t y = lo[1]; y <= hi[1]; ++y)
             for (int32_t x = lo[0]; x <= hi[0]; ++x) {
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
                     const uint32_t id = g.items[k];
-                    if (id == own && !include_own) continue;
-                    const Prim<S>& p = g.prims[id];
-                    S d2 = S(0), c2 = S(0);
-                    for (int a = 0; a < 3; ++a) {
-                        const S e = std::max(std::max(p.lo[a] - phi[a], plo[a] - p.hi[a]), S(0));
-                        d2 += e * e;
-                        const S f = std::max(std::max(p.a[a] - phi[a], plo[a] - p.a[a]), S(0));
-                        c2 += f * f;
-                    }
-                    if (d2 > r2) continue;
-                    // A sphere's box is loose; the distance of its centre is exact and cheap.
-                    if (p.kind == prim_sphere && std::sqrt(c2) > radius + p.b.x) continue;
+                    if (!near(id)) continue;
                     bool seen = false;
                     for (int i = 0; i < n && !seen; ++i) seen = out[i] == id;
                     if (seen) continue;
@@ -653,6 +676,7 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 const int64_t found = lm.find_brick(bi, bj, bk);
                 if (found < 0) continue;
                 const uint32_t ub = uint32_t(found);
+                if (brick_adds_nothing(lm, ub, common)) continue;
                 const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
                 const uint64_t pass_bits = brick_pass_bits<Real>(
