@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
 #include "lmm/config.h"
@@ -165,6 +166,20 @@ void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>
     }
 }
 
+/// Calls f with the light count as a compile-time constant for 1 to 4 lights (0 for any
+/// other count, to be read at run time), so that per-light byte loops unroll and keep their
+/// sums in registers: the run-time loop took a quarter of lmm_visibility with 4 lights.
+template <class F>
+[[gnu::always_inline]] inline decltype(auto) with_light_count(uint32_t lights, F&& f) {
+    switch (lights) {
+        case 1: return f(std::integral_constant<uint32_t, 1>());
+        case 2: return f(std::integral_constant<uint32_t, 2>());
+        case 3: return f(std::integral_constant<uint32_t, 3>());
+        case 4: return f(std::integral_constant<uint32_t, 4>());
+        default: return f(std::integral_constant<uint32_t, 0>());
+    }
+}
+
 /// One set of bytes that every node seen so far shares: take() a node's bytes, false once
 /// they differ.
 struct CommonBytes {
@@ -176,8 +191,8 @@ struct CommonBytes {
     }
     /// Whether some bytes were taken and q equals them: taking q again changes nothing.
     bool holds(const uint8_t* q) const {
-        if (!ref) return false;
-        for (uint32_t li = 0; li < lights; ++li)
+        if (!ref || q[0] != ref[0]) return false;  // the first light tells most apart
+        for (uint32_t li = 1; li < lights; ++li)
             if (q[li] != ref[li]) return false;
         return true;
     }
@@ -600,15 +615,20 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
-        for (int b = 0; b < np; ++b) {
-            const uint64_t stored = lm.node_mask[passed_brick[b]];
-            const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * lm.lights;
-            for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
-                const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
-                const uint8_t* q = q0 + size_t(__builtin_popcountll(below)) * lm.lights;
-                for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += q[li];
+        with_light_count(lm.lights, [&](auto fixed) {
+            const uint32_t nl = fixed() ? fixed() : lm.lights;
+            uint32_t acc[fixed() ? fixed() : max_lights] = {};  // local: no alias of the bytes
+            for (int b = 0; b < np; ++b) {
+                const uint64_t stored = lm.node_mask[passed_brick[b]];
+                const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * nl;
+                for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
+                    const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
+                    const uint8_t* q = q0 + size_t(__builtin_popcountll(below)) * nl;
+                    for (uint32_t li = 0; li < nl; ++li) acc[li] += q[li];
+                }
             }
-        }
+            for (uint32_t li = 0; li < nl; ++li) sum[li] += acc[li];
+        });
         m = count;
     }
     if (nn != 0)  // pad the last node packet for the segment tests
@@ -621,11 +641,16 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
-        for (; seen; seen &= seen - 1) {
-            const uint8_t* q = qp[base + __builtin_ctz(seen)];
-            for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += q[li];
-            ++m;
-        }
+        m += __builtin_popcount(seen);
+        with_light_count(lm.lights, [&](auto fixed) {
+            const uint32_t nl = fixed() ? fixed() : lm.lights;
+            uint32_t acc[fixed() ? fixed() : max_lights] = {};
+            for (; seen; seen &= seen - 1) {
+                const uint8_t* q = qp[base + __builtin_ctz(seen)];
+                for (uint32_t li = 0; li < nl; ++li) acc[li] += q[li];
+            }
+            for (uint32_t li = 0; li < nl; ++li) sum[li] += acc[li];
+        });
     }
     if (m == 0) {
         ++cnt.fallbacks;
