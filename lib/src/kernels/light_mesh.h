@@ -448,6 +448,31 @@ struct NearList {
     const uint8_t* common = nullptr;
 };
 
+/// Lanes whose segment from o along unit dir, of length len, meets a primitive of the list.
+template <class Real, class S>
+num::Mask<Real> near_blocks(const GridData<S>& g, const NearList& near, const Vec3<Real>& o,
+                            const Vec3<Real>& dir, const Real& len) {
+    const Real zero = num::constant<Real>(0.0);
+    num::Mask<Real> blocked(false);
+    for (int i = 0; i < near.count; ++i) {
+        const Roots<Real> rt = intersect(g.prims[near.ids[i]], g.poly2d, o, dir);
+        blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
+                  (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
+    }
+    return blocked;
+}
+
+/// Bits of the lanes whose segment o -> x no primitive of the list blocks (step 3 with
+/// primitives near, as lmm_visibility forms it).
+template <class Real, class S>
+uint32_t segments_clear(const GridData<S>& g, const NearList& near, const Vec3<Real>& o,
+                        const Vec3<Real>& x) {
+    const Vec3<Real> d = x - o;
+    const Real len = length(d);
+    const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
+    return num::bits(!near_blocks(g, near, o, dir, len));
+}
+
 struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
 };
@@ -476,7 +501,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                                            own_mode == own_tested, local.ids);
     }
     const int nn = nl->count;
-    const uint32_t* near = nl->ids;
     // Steps 1-2 brick by brick, on packets of a brick's nodes. The nodes that pass are kept as
     // bit masks per brick; only segment tests (step 3 with primitives near) need them listed.
     // Uniformity is tracked by class (brick_summary): class A nodes share their brick's first
@@ -505,17 +529,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         const Vec3<Real> d = x - ov;
         const Real len = length(d);
         const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-        num::Mask<Real> blocked(false);
-        if (nn < 0) {
-            blocked = occluded(g, ov, dir, len, valid);
-        } else {
-            const Real zero = num::constant<Real>(0.0);
-            for (int i = 0; i < nn; ++i) {
-                const Roots<Real> rt = intersect(g.prims[near[i]], g.poly2d, ov, dir);
-                blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
-                          (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
-            }
-        }
+        const num::Mask<Real> blocked =
+            nn < 0 ? occluded(g, ov, dir, len, valid) : near_blocks(g, *nl, ov, dir, len);
         cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
         return num::bits(valid & !blocked);
     };
@@ -742,7 +757,7 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
 /// the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
-                         const Vec3<Real>& n, uint32_t group, uint32_t own, int own_mode,
+                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group, uint32_t own, int own_mode,
                          S (*vbar)[num::lanes<Real>], NearList& near, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
@@ -797,7 +812,6 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
-    if (near.count > 0) return 0;  // they test segments
     // front_node_near's first try for every lane at once: the node nearest P + n r / 2, tested
     // as in lmm_visibility (steps 1-2, inside the lane's candidate box and `inside_of`); the
     // lanes where it fails (or is not stored) try the rest one by one.
@@ -825,6 +839,42 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
     const uint32_t first_ok = num::bits(ok);
     uint32_t settled = 0;
+    if (near.count > 0) {
+        // Primitives are near: the lanes' front nodes are tested as lmm_visibility tests its
+        // first candidate (the same segment from the offset origin, against the group's
+        // list), all lanes in one packet; the lanes whose node is stored and clear settle,
+        // the others list their candidates in lmm_visibility.
+        alignas(64) S ox[L], oy[L], oz[L], xx[L], xy[L], xz[L];
+        alignas(64) S gx[L], gy[L], gz[L];
+        num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+        uint32_t tested = 0;
+        for (uint32_t b = first_ok; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            const int32_t at[3] = {int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])};
+            if (lm.find(at[0], at[1], at[2]) < 0) continue;
+            const Vec3<S> o = Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
+            const Vec3<S> xn = lm.node(at[0], at[1], at[2]);
+            ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
+            tested |= 1u << k;
+        }
+        if (!tested) return 0;
+        for (int k = 0; k < L; ++k)
+            if (!((tested >> k) & 1)) {  // padding lanes: any finite segment
+                const int t = __builtin_ctz(tested);
+                ox[k] = ox[t], oy[k] = oy[t], oz[k] = oz[t], xx[k] = xx[t], xy[k] = xy[t];
+                xz[k] = xz[t];
+            }
+        const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+        const Vec3<Real> xv(num::load<Real>(xx), num::load<Real>(xy), num::load<Real>(xz));
+        const uint32_t clear = tested & segments_clear(g, near, ov, xv);
+        cnt.node_tests += uint64_t(__builtin_popcount(tested));
+        for (uint32_t b = clear; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
+            ++cnt.points;
+        }
+        return clear;
+    }
     for (uint32_t b = group; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
         const bool near_ok = ((first_ok >> k) & 1) &&

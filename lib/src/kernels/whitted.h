@@ -229,7 +229,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 todo &= ~group;
                 if (__builtin_popcount(group) < 2) continue;
                 const uint32_t settled =
-                    lmm_group_probe<Real>(g, *cx.mesh, P, ns, group, uint32_t(prim_id[k0]),
+                    lmm_group_probe<Real>(g, *cx.mesh, P, ns, ng, group, uint32_t(prim_id[k0]),
                                           own_mode(k0), vbar, group_near[groups], cx.lmm);
                 for (uint32_t b = group & ~settled; b; b &= b - 1)
                     lane_group[__builtin_ctz(b)] = groups;
