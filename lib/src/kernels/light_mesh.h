@@ -28,6 +28,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
 #include "lmm/config.h"
@@ -179,6 +180,28 @@ template <class F>
         default: return f(std::integral_constant<uint32_t, 0>());
     }
 }
+
+/// Per-light sums of node bytes for nl lights, NL of them fixed at compile time (0: nl read at
+/// run time); the fixed form adds with constant indices, so that the sums live in registers.
+template <uint32_t NL>
+struct ByteSums {
+    uint32_t nl;
+    uint32_t s[NL ? NL : max_lights] = {};
+    LMM_FORCE_INLINE void add(const uint8_t* q) {
+        if constexpr (NL == 0) {
+            for (uint32_t li = 0; li < nl; ++li) s[li] += q[li];
+        } else {
+            add_fixed(q, std::make_index_sequence<NL>());
+        }
+    }
+    template <size_t... I>
+    LMM_FORCE_INLINE void add_fixed(const uint8_t* q, std::index_sequence<I...>) {
+        ((s[I] += q[I]), ...);
+    }
+    void add_to(uint32_t* sum) const {
+        for (uint32_t li = 0; li < nl; ++li) sum[li] += s[li];
+    }
+};
 
 /// One set of bytes that every node seen so far shares: take() a node's bytes, false once
 /// they differ.
@@ -631,18 +654,16 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             return 1;
         }
         with_light_count(lm.lights, [&](auto fixed) {
-            const uint32_t nl = fixed() ? fixed() : lm.lights;
-            uint32_t acc[fixed() ? fixed() : max_lights] = {};  // local: no alias of the bytes
+            ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
             for (int b = 0; b < np; ++b) {
                 const uint64_t stored = lm.node_mask[passed_brick[b]];
-                const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * nl;
+                const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * acc.nl;
                 for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
                     const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
-                    const uint8_t* q = q0 + size_t(__builtin_popcountll(below)) * nl;
-                    for (uint32_t li = 0; li < nl; ++li) acc[li] += q[li];
+                    acc.add(q0 + size_t(__builtin_popcountll(below)) * acc.nl);
                 }
             }
-            for (uint32_t li = 0; li < nl; ++li) sum[li] += acc[li];
+            acc.add_to(sum);
         });
         m = count;
     }
@@ -658,13 +679,9 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         }
         m += __builtin_popcount(seen);
         with_light_count(lm.lights, [&](auto fixed) {
-            const uint32_t nl = fixed() ? fixed() : lm.lights;
-            uint32_t acc[fixed() ? fixed() : max_lights] = {};
-            for (; seen; seen &= seen - 1) {
-                const uint8_t* q = qp[base + __builtin_ctz(seen)];
-                for (uint32_t li = 0; li < nl; ++li) acc[li] += q[li];
-            }
-            for (uint32_t li = 0; li < nl; ++li) sum[li] += acc[li];
+            ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
+            for (; seen; seen &= seen - 1) acc.add(qp[base + __builtin_ctz(seen)]);
+            acc.add_to(sum);
         });
     }
     if (m == 0) {
