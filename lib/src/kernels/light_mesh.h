@@ -500,13 +500,89 @@ struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
 };
 
+/// The stored nodes that some point of a group could use: within reach of the group's points
+/// box (and in front of the nearest point's plane when the points share a normal), with their
+/// lattice indices and bytes. The group's points that the probe leaves test steps 1-2 on this
+/// list, a few packets, instead of walking the bricks of their candidate boxes each.
+template <class S>
+struct GroupNodes {
+    static constexpr int max = 384;
+    int count = -1;  // -1: none (too many, or not formed)
+    alignas(64) S x[max + 64], y[max + 64], z[max + 64], i[max + 64], j[max + 64],
+        k[max + 64];
+    const uint8_t* q[max];
+};
+
+/// Fills `out` for points box [plo, phi] (front plane n.x > dmin when n is given); count -1
+/// when more than GroupNodes::max nodes qualify.
+template <class Real, class S>
+void group_nodes(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
+                 const Vec3<S>* n, S dmin, GroupNodes<S>& out) {
+    constexpr int L = num::lanes<Real>;
+    int32_t lo[3], hi[3];
+    candidate_box(lm, plo, phi, lo, hi);
+    S mag = lm.r;
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
+    const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
+    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack);
+    const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
+    const Real zero = num::constant<Real>(0.0);
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    alignas(64) S px[L], py[L], pz[L];
+    int c = 0;
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t found = lm.find_brick(bi, bj, bk);
+                if (found < 0) continue;
+                const uint32_t ub = uint32_t(found);
+                const uint64_t stored = lm.node_mask[ub];
+                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+                if (!m) continue;
+                bool full = false;
+                brick_pass_bits<Real>(
+                    lm, bi, bj, bk, m,
+                    [&](const Vec3<Real>& x) {
+                        const Vec3<Real> gap =
+                            vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
+                        num::Mask<Real> ok = dot(gap, gap) <= reach2;
+                        if (n) ok = ok & (dot(x, nv) > front);
+                        return ok;
+                    },
+                    [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                        if (c + __builtin_popcount(pass) > GroupNodes<S>::max) {
+                            full = true;
+                            return;
+                        }
+                        num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
+                        for (; pass; pass &= pass - 1) {
+                            const int lane = __builtin_ctz(pass), nb = base + lane;
+                            const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                            out.x[c] = px[lane], out.y[c] = py[lane], out.z[c] = pz[lane];
+                            out.i[c] = S(4 * bi) + off.i[nb], out.j[c] = S(4 * bj) + off.j[nb];
+                            out.k[c] = S(4 * bk) + off.k[nb];
+                            out.q[c++] = lm.q + (size_t(lm.node_first[ub]) +
+                                                 size_t(__builtin_popcountll(below))) *
+                                                    lm.lights;
+                        }
+                    });
+                if (full) {
+                    out.count = -1;
+                    return;
+                }
+            }
+    out.count = c;
+}
+
 /// D(P) for point P with shading normal n (facing the ray) and geometric normal ng (same
 /// side). Returns m, 0 for the fallback; fills vbar[light]. With shortcuts a uniform point
 /// returns m = 1 after its first visible node.
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
                    const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, int own_mode,
-                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt) {
+                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt,
+                   const GroupNodes<S>* group = nullptr) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
     const uint8_t* qp[max_candidates];
@@ -584,7 +660,37 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             }
         }
     }
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+    // The group's node list (shortcuts only) holds every candidate of P: steps 1-2 run on
+    // it, with P's candidate box, and its nodes are listed whatever the near primitives.
+    const bool from_list = shortcuts && group && group->count >= 0;
+    for (int base = 0; from_list && base < group->count; base += L) {
+        const Vec3<Real> x(num::load<Real>(group->x + base), num::load<Real>(group->y + base),
+                           num::load<Real>(group->z + base));
+        const Real gi = num::load<Real>(group->i + base), gj = num::load<Real>(group->j + base),
+                   gk = num::load<Real>(group->k + base);
+        const Vec3<Real> dx = x - Pv;
+        num::Mask<Real> ok = (ids < Real(S(group->count - base))) & (dot(dx, dx) <= r2) &
+                             (dot(dx, nv) > eps) & (gi >= Real(S(lo[0]))) &
+                             (gi <= Real(S(hi[0]))) & (gj >= Real(S(lo[1]))) &
+                             (gj <= Real(S(hi[1]))) & (gk >= Real(S(lo[2]))) &
+                             (gk <= Real(S(hi[2])));
+        if (inside_only) ok = ok & inside_solid(g.prims[own], x);
+        uint32_t pass = num::bits(ok);
+        if (!pass) continue;
+        count += __builtin_popcount(pass);
+        for (; pass; pass &= pass - 1) {
+            const int lane = base + __builtin_ctz(pass);
+            xs[nc] = group->x[lane], ys[nc] = group->y[lane], zs[nc] = group->z[lane];
+            qp[nc++] = group->q[lane];
+            if (uniform) uniform = common.take(group->q[lane]);
+        }
+        if (known) {
+            if (nn == 0) return settle_known();
+            for (; nc - tested >= L; tested += L)
+                if (visible(tested)) return settle_known();
+        }
+    }
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2 && !from_list; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t found = lm.find_brick(bi, bj, bk);
@@ -655,6 +761,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         }
         with_light_count(lm.lights, [&](auto fixed) {
             ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
+            for (int c = 0; from_list && c < nc; ++c) acc.add(qp[c]);
             for (int b = 0; b < np; ++b) {
                 const uint64_t stored = lm.node_mask[passed_brick[b]];
                 const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * acc.nl;

@@ -77,6 +77,7 @@ struct TraceContext {
     const RenderParams& params;
     RayStats& stats;
     LmmCounters lmm;
+    GroupNodes<S> group_nodes;  // scratch of the LMM shortcuts
 };
 
 enum RayKind : int { ray_eye = 0, ray_reflect = 1, ray_refract = 2 };
@@ -216,6 +217,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             // Lanes on one primitive and side share one probe of their neighbourhoods and one
             // near-primitive list.
             NearList group_near[L];
+            uint32_t group_left[L];  // lanes of each group the probe left
             int lane_group[L];
             int groups = 0;
             for (int k = 0; k < L; ++k) lane_group[k] = -1;
@@ -233,24 +235,48 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                                           own_mode(k0), vbar, group_near[groups], cx.lmm);
                 for (uint32_t b = group & ~settled; b; b &= b - 1)
                     lane_group[__builtin_ctz(b)] = groups;
-                ++groups;
+                group_left[groups++] = group & ~settled;
                 for (uint32_t b = settled; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
                 from_mesh |= settled;
                 need &= ~settled;
             }
             S vb[max_lights];
-            for (int k = 0; k < L; ++k) {
-                if (!((need >> k) & 1)) continue;
+            auto one_point = [&](int k, const GroupNodes<S>* nodes) {
                 const uint32_t own = uint32_t(prim_id[k]);
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
                     Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_mode(k), cx.params.lmm_shortcuts,
-                    lane_group[k] < 0 ? nullptr : &group_near[lane_group[k]], vb, cx.lmm);
-                if (m == 0) continue;
+                    lane_group[k] < 0 ? nullptr : &group_near[lane_group[k]], vb, cx.lmm,
+                    nodes);
+                if (m == 0) return;
                 use_mesh[k] = S(1);
                 from_mesh |= 1u << k;
                 for (uint32_t li = 0; li < sc.light_count; ++li) vbar[li][k] = vb[li];
+            };
+            // Three or more points of a group left: one list of the nodes they could use
+            // serves them all (group_nodes).
+            for (int gi = 0; gi < groups; ++gi) {
+                const uint32_t left = group_left[gi];
+                if (__builtin_popcount(left) < 3) continue;
+                const int k0 = __builtin_ctz(left);
+                Vec3<S> plo(px[k0], py[k0], pz[k0]), phi = plo;
+                const Vec3<S> n0(nsx[k0], nsy[k0], nsz[k0]);
+                bool planar = true;
+                S dmin = dot(plo, n0);
+                for (uint32_t b = left; b; b &= b - 1) {
+                    const int k = __builtin_ctz(b);
+                    const Vec3<S> p(px[k], py[k], pz[k]);
+                    plo = vmin(plo, p), phi = vmax(phi, p);
+                    planar = planar && nsx[k] == n0.x && nsy[k] == n0.y && nsz[k] == n0.z;
+                    dmin = std::min(dmin, dot(p, n0));
+                }
+                group_nodes<Real>(*cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin,
+                                  cx.group_nodes);
+                for (uint32_t b = left; b; b &= b - 1) one_point(__builtin_ctz(b), &cx.group_nodes);
+                need &= ~left;
             }
+            for (int k = 0; k < L; ++k)
+                if ((need >> k) & 1) one_point(k, nullptr);
         }
         const M mesh_lanes = from_mesh ? (num::load<Real>(use_mesh) > zero) : M(false);
 
