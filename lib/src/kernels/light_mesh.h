@@ -15,7 +15,11 @@
 //   the solid (points inside a sphere or box) or outside it (points on its outside), a
 //   superset of every lane's candidates, with mixed class B nodes compared byte by byte.
 // - Known bytes: a lane the probe could not settle because primitives are near still knows the
-//   common bytes; its first visible candidate settles it (its front node is tried first).
+//   common bytes; its first visible candidate settles it. The probe tests the lanes' front
+//   nodes (the likeliest candidates) in one packet against the group's near primitives first.
+// - Group node list: the lanes a probe leaves (three or more) test steps 1-2, with their own
+//   candidate boxes, on one list of the nodes within reach of the group (group_nodes), a few
+//   packets, instead of each walking the bricks of its box.
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
@@ -881,7 +885,8 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
 /// the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
-                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group, uint32_t own, int own_mode,
+                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
+                         uint32_t own, int own_mode,
                          S (*vbar)[num::lanes<Real>], NearList& near, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
@@ -976,7 +981,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             const int k = __builtin_ctz(b);
             const int32_t at[3] = {int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])};
             if (lm.find(at[0], at[1], at[2]) < 0) continue;
-            const Vec3<S> o = Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
+            const Vec3<S> o =
+                Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
             const Vec3<S> xn = lm.node(at[0], at[1], at[2]);
             ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
             tested |= 1u << k;
