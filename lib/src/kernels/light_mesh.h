@@ -15,7 +15,11 @@
 //   the solid (points inside a sphere or box) or outside it (points on its outside), a
 //   superset of every lane's candidates, with mixed class B nodes compared byte by byte.
 // - Known bytes: a lane the probe could not settle because primitives are near still knows the
-//   common bytes; its first visible candidate settles it (its front node is tried first).
+//   common bytes; its first visible candidate settles it. The probe tests the lanes' front
+//   nodes (the likeliest candidates) in one packet against the group's near primitives first.
+// - Group node list: the lanes a probe leaves (three or more) test steps 1-2, with their own
+//   candidate boxes, on one list of the nodes within reach of the group (group_nodes), a few
+//   packets, instead of each walking the bricks of its box.
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
@@ -28,6 +32,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
+#include <utility>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
 #include "lmm/config.h"
@@ -180,6 +186,42 @@ void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>
     }
 }
 
+/// Calls f with the light count as a compile-time constant for 1 to 4 lights (0 for any
+/// other count, to be read at run time), so that per-light byte loops unroll and keep their
+/// sums in registers: the run-time loop took a quarter of lmm_visibility with 4 lights.
+template <class F>
+[[gnu::always_inline]] inline decltype(auto) with_light_count(uint32_t lights, F&& f) {
+    switch (lights) {
+        case 1: return f(std::integral_constant<uint32_t, 1>());
+        case 2: return f(std::integral_constant<uint32_t, 2>());
+        case 3: return f(std::integral_constant<uint32_t, 3>());
+        case 4: return f(std::integral_constant<uint32_t, 4>());
+        default: return f(std::integral_constant<uint32_t, 0>());
+    }
+}
+
+/// Per-light sums of node bytes for nl lights, NL of them fixed at compile time (0: nl read at
+/// run time); the fixed form adds with constant indices, so that the sums live in registers.
+template <uint32_t NL>
+struct ByteSums {
+    uint32_t nl;
+    uint32_t s[NL ? NL : max_lights] = {};
+    LMM_FORCE_INLINE void add(const uint8_t* q) {
+        if constexpr (NL == 0) {
+            for (uint32_t li = 0; li < nl; ++li) s[li] += q[li];
+        } else {
+            add_fixed(q, std::make_index_sequence<NL>());
+        }
+    }
+    template <size_t... I>
+    LMM_FORCE_INLINE void add_fixed(const uint8_t* q, std::index_sequence<I...>) {
+        ((s[I] += q[I]), ...);
+    }
+    void add_to(uint32_t* sum) const {
+        for (uint32_t li = 0; li < nl; ++li) sum[li] += s[li];
+    }
+};
+
 /// One set of bytes that every node seen so far shares: take() a node's bytes, false once
 /// they differ.
 struct CommonBytes {
@@ -187,11 +229,24 @@ struct CommonBytes {
     const uint8_t* ref = nullptr;
     bool take(const uint8_t* q) {
         if (!ref) ref = q;
-        for (uint32_t li = 0; li < lights; ++li)
+        return holds(q);
+    }
+    /// Whether some bytes were taken and q equals them: taking q again changes nothing.
+    bool holds(const uint8_t* q) const {
+        if (!ref || q[0] != ref[0]) return false;  // the first light tells most apart
+        for (uint32_t li = 1; li < lights; ++li)
             if (q[li] != ref[li]) return false;
         return true;
     }
 };
+
+/// Whether used brick ub is one class (all its stored nodes have its first node's bytes) and
+/// those bytes are already common: then which of its nodes pass steps 1-2 does not matter to
+/// a CommonBytes walk, and the brick needs no geometry.
+template <class S>
+inline bool brick_adds_nothing(const LightMeshData<S>& lm, uint32_t ub, const CommonBytes& c) {
+    return (lm.brick_class[ub] >> 31) && c.holds(lm.q + size_t(lm.node_first[ub]) * lm.lights);
+}
 
 /// The bytes every node that some lane's point could use (steps 1-2) shares, or null when
 /// they differ. Bricks hold two classes of bytes (brick_summary); a class counts when its box
@@ -206,7 +261,7 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t ub = lm.find_brick(bi, bj, bk);
-                if (ub < 0) continue;
+                if (ub < 0 || brick_adds_nothing(lm, uint32_t(ub), common)) continue;
                 const uint32_t cls = lm.brick_class[ub];
                 const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
                 const bool a = num::any(
@@ -378,6 +433,29 @@ inline S near_radius(const GridData<S>& g, const LightMeshData<S>& lm) {
 template <class S>
 int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi, S radius,
                     uint32_t own, bool include_own, uint32_t* out) {
+    const S r2 = radius * radius;
+    // Whether primitive id is near, by its box (and a sphere's centre: its box is loose).
+    auto gap = [](S lo, S hi, S a, S b) { return std::max(std::max(lo - b, a - hi), S(0)); };
+    auto near = [&](uint32_t id) {
+        if (id == own && !include_own) return false;
+        const Prim<S>& p = g.prims[id];
+        const S ex = gap(p.lo.x, p.hi.x, plo.x, phi.x), ey = gap(p.lo.y, p.hi.y, plo.y, phi.y),
+                ez = gap(p.lo.z, p.hi.z, plo.z, phi.z);
+        if (ex * ex + ey * ey + ez * ez > r2) return false;
+        if (p.kind != prim_sphere) return true;
+        const S fx = gap(p.a.x, p.a.x, plo.x, phi.x), fy = gap(p.a.y, p.a.y, plo.y, phi.y),
+                fz = gap(p.a.z, p.a.z, plo.z, phi.z);
+        return std::sqrt(fx * fx + fy * fy + fz * fz) <= radius + p.b.x;
+    };
+    int n = 0;
+    if (g.prim_count <= uint32_t(max_near)) {
+        // A scene this small costs less to scan whole than cell by cell (with duplicates to
+        // drop). The list may gain primitives whose boxes are near but that touch no cell in
+        // reach; segments are tested against them, so visibility is the same.
+        for (uint32_t id = 0; id < g.prim_count; ++id)
+            if (near(id)) out[n++] = id;
+        return n;
+    }
     int32_t lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
         lo[a] = int32_t(std::floor((plo[a] - radius - g.bmin[a]) * g.inv_cell[a]));
@@ -385,26 +463,13 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
         lo[a] = lo[a] < 0 ? 0 : lo[a];
         hi[a] = hi[a] > g.res[a] - 1 ? g.res[a] - 1 : hi[a];
     }
-    const S r2 = radius * radius;
-    int n = 0;
     for (int32_t z = lo[2]; z <= hi[2]; ++z)
         for (int32_t y = lo[1]; y <= hi[1]; ++y)
             for (int32_t x = lo[0]; x <= hi[0]; ++x) {
                 const uint32_t c = g.cell_index(x, y, z);
                 for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
                     const uint32_t id = g.items[k];
-                    if (id == own && !include_own) continue;
-                    const Prim<S>& p = g.prims[id];
-                    S d2 = S(0), c2 = S(0);
-                    for (int a = 0; a < 3; ++a) {
-                        const S e = std::max(std::max(p.lo[a] - phi[a], plo[a] - p.hi[a]), S(0));
-                        d2 += e * e;
-                        const S f = std::max(std::max(p.a[a] - phi[a], plo[a] - p.a[a]), S(0));
-                        c2 += f * f;
-                    }
-                    if (d2 > r2) continue;
-                    // A sphere's box is loose; the distance of its centre is exact and cheap.
-                    if (p.kind == prim_sphere && std::sqrt(c2) > radius + p.b.x) continue;
+                    if (!near(id)) continue;
                     bool seen = false;
                     for (int i = 0; i < n && !seen; ++i) seen = out[i] == id;
                     if (seen) continue;
@@ -425,9 +490,109 @@ struct NearList {
     const uint8_t* common = nullptr;
 };
 
+/// Lanes whose segment from o along unit dir, of length len, meets a primitive of the list.
+template <class Real, class S>
+num::Mask<Real> near_blocks(const GridData<S>& g, const NearList& near, const Vec3<Real>& o,
+                            const Vec3<Real>& dir, const Real& len) {
+    const Real zero = num::constant<Real>(0.0);
+    num::Mask<Real> blocked(false);
+    for (int i = 0; i < near.count; ++i) {
+        const Roots<Real> rt = intersect(g.prims[near.ids[i]], g.poly2d, o, dir);
+        blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
+                  (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
+    }
+    return blocked;
+}
+
+/// Bits of the lanes whose segment o -> x no primitive of the list blocks (step 3 with
+/// primitives near, as lmm_visibility forms it).
+template <class Real, class S>
+uint32_t segments_clear(const GridData<S>& g, const NearList& near, const Vec3<Real>& o,
+                        const Vec3<Real>& x) {
+    const Vec3<Real> d = x - o;
+    const Real len = length(d);
+    const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
+    return num::bits(!near_blocks(g, near, o, dir, len));
+}
+
 struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
 };
+
+/// The stored nodes that some point of a group could use: within reach of the group's points
+/// box (and in front of the nearest point's plane when the points share a normal), with their
+/// lattice indices and bytes. The group's points that the probe leaves test steps 1-2 on this
+/// list, a few packets, instead of walking the bricks of their candidate boxes each.
+template <class S>
+struct GroupNodes {
+    static constexpr int max = 384;
+    int count = -1;  // -1: none (too many, or not formed)
+    alignas(64) S x[max + 64], y[max + 64], z[max + 64], i[max + 64], j[max + 64],
+        k[max + 64];
+    const uint8_t* q[max];
+};
+
+/// Fills `out` for points box [plo, phi] (front plane n.x > dmin when n is given); count -1
+/// when more than GroupNodes::max nodes qualify.
+template <class Real, class S>
+void group_nodes(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
+                 const Vec3<S>* n, S dmin, GroupNodes<S>& out) {
+    constexpr int L = num::lanes<Real>;
+    int32_t lo[3], hi[3];
+    candidate_box(lm, plo, phi, lo, hi);
+    S mag = lm.r;
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
+    const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
+    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack);
+    const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
+    const Real zero = num::constant<Real>(0.0);
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    alignas(64) S px[L], py[L], pz[L];
+    int c = 0;
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t found = lm.find_brick(bi, bj, bk);
+                if (found < 0) continue;
+                const uint32_t ub = uint32_t(found);
+                const uint64_t stored = lm.node_mask[ub];
+                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+                if (!m) continue;
+                bool full = false;
+                brick_pass_bits<Real>(
+                    lm, bi, bj, bk, m,
+                    [&](const Vec3<Real>& x) {
+                        const Vec3<Real> gap =
+                            vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
+                        num::Mask<Real> ok = dot(gap, gap) <= reach2;
+                        if (n) ok = ok & (dot(x, nv) > front);
+                        return ok;
+                    },
+                    [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                        if (c + __builtin_popcount(pass) > GroupNodes<S>::max) {
+                            full = true;
+                            return;
+                        }
+                        num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
+                        for (; pass; pass &= pass - 1) {
+                            const int lane = __builtin_ctz(pass), nb = base + lane;
+                            const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                            out.x[c] = px[lane], out.y[c] = py[lane], out.z[c] = pz[lane];
+                            out.i[c] = S(4 * bi) + off.i[nb], out.j[c] = S(4 * bj) + off.j[nb];
+                            out.k[c] = S(4 * bk) + off.k[nb];
+                            out.q[c++] = lm.q + (size_t(lm.node_first[ub]) +
+                                                 size_t(__builtin_popcountll(below))) *
+                                                    lm.lights;
+                        }
+                    });
+                if (full) {
+                    out.count = -1;
+                    return;
+                }
+            }
+    out.count = c;
+}
 
 /// D(P) for point P with shading normal n (facing the ray) and geometric normal ng (same
 /// side). Returns m, 0 for the fallback; fills vbar[light]. With shortcuts a uniform point
@@ -435,7 +600,8 @@ struct LmmCounters {
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
                    const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, int own_mode,
-                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt) {
+                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt,
+                   const GroupNodes<S>* group = nullptr) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
     const uint8_t* qp[max_candidates];
@@ -453,7 +619,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                                            own_mode == own_tested, local.ids);
     }
     const int nn = nl->count;
-    const uint32_t* near = nl->ids;
     // Steps 1-2 brick by brick, on packets of a brick's nodes. The nodes that pass are kept as
     // bit masks per brick; only segment tests (step 3 with primitives near) need them listed.
     // Uniformity is tracked by class (brick_summary): class A nodes share their brick's first
@@ -482,17 +647,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         const Vec3<Real> d = x - ov;
         const Real len = length(d);
         const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-        num::Mask<Real> blocked(false);
-        if (nn < 0) {
-            blocked = occluded(g, ov, dir, len, valid);
-        } else {
-            const Real zero = num::constant<Real>(0.0);
-            for (int i = 0; i < nn; ++i) {
-                const Roots<Real> rt = intersect(g.prims[near[i]], g.poly2d, ov, dir);
-                blocked = blocked | (rt.m0 & (rt.t0 > zero) & (rt.t0 < len)) |
-                          (rt.m1 & (rt.t1 > zero) & (rt.t1 < len));
-            }
-        }
+        const num::Mask<Real> blocked =
+            nn < 0 ? occluded(g, ov, dir, len, valid) : near_blocks(g, *nl, ov, dir, len);
         cnt.node_tests += uint64_t(nc - base < L ? nc - base : L);
         return num::bits(valid & !blocked);
     };
@@ -523,7 +679,37 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             }
         }
     }
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+    // The group's node list (shortcuts only) holds every candidate of P: steps 1-2 run on
+    // it, with P's candidate box, and its nodes are listed whatever the near primitives.
+    const bool from_list = shortcuts && group && group->count >= 0;
+    for (int base = 0; from_list && base < group->count; base += L) {
+        const Vec3<Real> x(num::load<Real>(group->x + base), num::load<Real>(group->y + base),
+                           num::load<Real>(group->z + base));
+        const Real gi = num::load<Real>(group->i + base), gj = num::load<Real>(group->j + base),
+                   gk = num::load<Real>(group->k + base);
+        const Vec3<Real> dx = x - Pv;
+        num::Mask<Real> ok = (ids < Real(S(group->count - base))) & (dot(dx, dx) <= r2) &
+                             (dot(dx, nv) > eps) & (gi >= Real(S(lo[0]))) &
+                             (gi <= Real(S(hi[0]))) & (gj >= Real(S(lo[1]))) &
+                             (gj <= Real(S(hi[1]))) & (gk >= Real(S(lo[2]))) &
+                             (gk <= Real(S(hi[2])));
+        if (inside_only) ok = ok & inside_solid(g.prims[own], x);
+        uint32_t pass = num::bits(ok);
+        if (!pass) continue;
+        count += __builtin_popcount(pass);
+        for (; pass; pass &= pass - 1) {
+            const int lane = base + __builtin_ctz(pass);
+            xs[nc] = group->x[lane], ys[nc] = group->y[lane], zs[nc] = group->z[lane];
+            qp[nc++] = group->q[lane];
+            if (uniform) uniform = common.take(group->q[lane]);
+        }
+        if (known) {
+            if (nn == 0) return settle_known();
+            for (; nc - tested >= L; tested += L)
+                if (visible(tested)) return settle_known();
+        }
+    }
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2 && !from_list; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t found = lm.find_brick(bi, bj, bk);
@@ -592,15 +778,19 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
-        for (int b = 0; b < np; ++b) {
-            const uint64_t stored = lm.node_mask[passed_brick[b]];
-            const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * lm.lights;
-            for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
-                const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
-                const uint8_t* q = q0 + size_t(__builtin_popcountll(below)) * lm.lights;
-                for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += q[li];
+        with_light_count(lm.lights, [&](auto fixed) {
+            ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
+            for (int c = 0; from_list && c < nc; ++c) acc.add(qp[c]);
+            for (int b = 0; b < np; ++b) {
+                const uint64_t stored = lm.node_mask[passed_brick[b]];
+                const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * acc.nl;
+                for (uint64_t bits = passed_bits[b]; bits; bits &= bits - 1) {
+                    const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
+                    acc.add(q0 + size_t(__builtin_popcountll(below)) * acc.nl);
+                }
             }
-        }
+            acc.add_to(sum);
+        });
         m = count;
     }
     if (nn != 0)  // pad the last node packet for the segment tests
@@ -613,11 +803,12 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
             return 1;
         }
-        for (; seen; seen &= seen - 1) {
-            const uint8_t* q = qp[base + __builtin_ctz(seen)];
-            for (uint32_t li = 0; li < lm.lights; ++li) sum[li] += q[li];
-            ++m;
-        }
+        m += __builtin_popcount(seen);
+        with_light_count(lm.lights, [&](auto fixed) {
+            ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
+            for (; seen; seen &= seen - 1) acc.add(qp[base + __builtin_ctz(seen)]);
+            acc.add_to(sum);
+        });
     }
     if (m == 0) {
         ++cnt.fallbacks;
@@ -668,6 +859,7 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 const int64_t found = lm.find_brick(bi, bj, bk);
                 if (found < 0) continue;
                 const uint32_t ub = uint32_t(found);
+                if (brick_adds_nothing(lm, ub, common)) continue;
                 const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
                 if (!m) continue;
                 const uint64_t pass_bits = brick_pass_bits<Real>(
@@ -708,7 +900,8 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
 /// the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
-                         const Vec3<Real>& n, uint32_t group, uint32_t own, int own_mode,
+                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
+                         uint32_t own, int own_mode,
                          S (*vbar)[num::lanes<Real>], NearList& near, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
@@ -763,7 +956,6 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
-    if (near.count > 0) return 0;  // they test segments
     // front_node_near's first try for every lane at once: the node nearest P + n r / 2, tested
     // as in lmm_visibility (steps 1-2, inside the lane's candidate box and `inside_of`); the
     // lanes where it fails (or is not stored) try the rest one by one.
@@ -791,6 +983,43 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
     const uint32_t first_ok = num::bits(ok);
     uint32_t settled = 0;
+    if (near.count > 0) {
+        // Primitives are near: the lanes' front nodes are tested as lmm_visibility tests its
+        // first candidate (the same segment from the offset origin, against the group's
+        // list), all lanes in one packet; the lanes whose node is stored and clear settle,
+        // the others list their candidates in lmm_visibility.
+        alignas(64) S ox[L], oy[L], oz[L], xx[L], xy[L], xz[L];
+        alignas(64) S gx[L], gy[L], gz[L];
+        num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+        uint32_t tested = 0;
+        for (uint32_t b = first_ok; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            const int32_t at[3] = {int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])};
+            if (lm.find(at[0], at[1], at[2]) < 0) continue;
+            const Vec3<S> o =
+                Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
+            const Vec3<S> xn = lm.node(at[0], at[1], at[2]);
+            ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
+            tested |= 1u << k;
+        }
+        if (!tested) return 0;
+        for (int k = 0; k < L; ++k)
+            if (!((tested >> k) & 1)) {  // padding lanes: any finite segment
+                const int t = __builtin_ctz(tested);
+                ox[k] = ox[t], oy[k] = oy[t], oz[k] = oz[t], xx[k] = xx[t], xy[k] = xy[t];
+                xz[k] = xz[t];
+            }
+        const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+        const Vec3<Real> xv(num::load<Real>(xx), num::load<Real>(xy), num::load<Real>(xz));
+        const uint32_t clear = tested & segments_clear(g, near, ov, xv);
+        cnt.node_tests += uint64_t(__builtin_popcount(tested));
+        for (uint32_t b = clear; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
+            ++cnt.points;
+        }
+        return clear;
+    }
     for (uint32_t b = group; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
         const bool near_ok = ((first_ok >> k) & 1) &&
