@@ -11,6 +11,7 @@ if (exists("GPVAL_TERMINALS") && strstrt(GPVAL_TERMINALS, "pngcairo") > 0) {
 }
 set output out
 set datafile separator ","
+set datafile missing "nan"
 set key autotitle columnhead
 set logscale x
 set grid xtics ytics lc rgb "#dddddd"
@@ -48,6 +49,17 @@ render_hi = (STATS_max > rrta_ms ? STATS_max : rrta_ms) * 1.5
 stats data using 5 nooutput
 frame_lo = (STATS_min < rrta_ms ? STATS_min : rrta_ms) / 1.5
 frame_hi = (STATS_max > rrta_ms ? STATS_max : rrta_ms) * 1.5
+# The front's points, in frame-time order, as their own data: a line through the whole CSV
+# would break at every row that is not on the front.
+# (Rows off the front are written as "nan", which the front's plot reads as missing, so it
+# joins the rows around them; gnuplot 5.4's "with table if" writes no datablock here.)
+# A header line first: "autotitle columnhead" takes every data's first line as its header.
+set print $front
+print "frame ms,RMSE"
+unset print
+set table $front append separator comma
+plot data using (front(5)):(front(6)) with table notitle
+unset table
 set multiplot layout 2,2 title "LMM against RRTA, ".scene.", simd path, 1 thread (median of runs)" font ",13"
 
 set logscale y
@@ -65,7 +77,7 @@ set label 2 note at graph 0.02, graph 0.03 left font ",8" tc rgb "#aa0000"
 set arrow 1 from rrta_ms, graph 0 to rrta_ms, graph 1 nohead dt 2 lc rgb "#555555"
 set label 1 "RRTA render" at rrta_ms, graph 0.1 left offset 0.5,0 font ",9" tc rgb "#555555"
 plot for [i=1:words(kis)] data using (sel(5, i)):6 with linespoints ls i title word(kis, i), \
-     data using (front(5)):(front(6)) smooth unique with lines lw 2.5 lc rgb "#000000" dt 1 title "Pareto front", \
+     $front using 1:2 smooth unique with lines lw 2.5 lc rgb "#000000" dt 1 title "Pareto front", \
      data using (paper(5)):(paper(6)) with points pt 6 ps 2.6 lw 2 lc rgb "#000000" title "paper setting", \
      data using (paper(5)):(paper(6)):(sprintf("h=%g", column(1))) with labels offset 0,1.4 font ",9" notitle, \
      data using (front(5)):(front(6)):(sprintf("%g/%g", column(1), column(2))) with labels offset 0,-1.1 font ",8" tc rgb "#444444" notitle
