@@ -229,35 +229,19 @@ Table table_mesh(int reps) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int reps = 5;
-    bool quick = false, reps_given = false;
-    std::string csv_dir;
+    set_program_name("lmm-bench");
+    CommonArgs args;
     for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            std::fputs(usage, stdout);
-            return 0;
-        } else if (a == "--quick") {
-            quick = true;
-        } else if (a == "--reps") {
-            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &reps)) {
-                std::fprintf(stderr, "lmm-bench: --reps needs a whole number in [1, 1000]\n");
-                return 2;
-            }
-            reps_given = true;
-            ++i;
-        } else if (a == "--csv") {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "lmm-bench: --csv needs a directory\n");
-                return 2;
-            }
-            csv_dir = argv[++i];
-        } else {
-            std::fprintf(stderr, "lmm-bench: unknown argument '%s'\n%s", a.c_str(), usage);
-            return 2;
+        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
+            case ArgStatus::taken: continue;
+            case ArgStatus::help: return 0;
+            case ArgStatus::bad: return 2;
+            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
         }
     }
-    if (quick && !reps_given) reps = 3;
+    const bool quick = args.quick;
+    const int reps = args.reps ? args.reps : quick ? 3 : 5;
+    const std::string csv_dir = args.dir;
     if (!csv_dir.empty() && !ensure_dir(csv_dir)) return 1;
 
     print_machine("lmm-bench", reps, quick);

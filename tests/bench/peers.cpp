@@ -676,39 +676,25 @@ void write_ratio_chart(const Options& opt, const std::vector<Ratio>& ratios, Tab
 int main(int argc, char** argv) {
     set_program_name("lmm-peers");
     Options opt;
-    bool reps_given = false;
+    CommonArgs args;
     for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            std::fputs(usage, stdout);
-            return 0;
-        } else if (a == "--quick") {
-            opt.quick = true;
-        } else if (a == "--reps") {
-            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &opt.reps)) {
-                std::fprintf(stderr, "lmm-peers: --reps needs a whole number in [1, 1000]\n");
-                return 2;
-            }
-            reps_given = true;
-            ++i;
-        } else if (a == "--scene") {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "lmm-peers: --scene needs a file name\n");
-                return 2;
-            }
-            opt.scene = argv[++i];
-        } else if (a == "--out" || a == "--csv") {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "lmm-peers: %s needs a directory\n", a.c_str());
-                return 2;
-            }
-            opt.out = argv[++i];
-        } else {
-            std::fprintf(stderr, "lmm-peers: unknown argument '%s'\n%s", a.c_str(), usage);
+        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
+            case ArgStatus::taken: continue;
+            case ArgStatus::help: return 0;
+            case ArgStatus::bad: return 2;
+            case ArgStatus::not_common: break;
+        }
+        if (std::string(argv[i]) != "--scene") return unknown_arg(argv[i], usage);
+        if (i + 1 >= argc) {
+            std::fprintf(stderr, "lmm-peers: --scene needs a file name\n");
             return 2;
         }
+        opt.scene = argv[++i];
     }
-    if (opt.quick && !reps_given) opt.reps = 3;
+    opt.quick = args.quick;
+    if (!args.dir.empty()) opt.out = args.dir;
+    if (args.reps) opt.reps = args.reps;
+    else if (opt.quick) opt.reps = 3;
     if (!ensure_dir(opt.out)) return 1;
     print_machine("lmm-peers: lmm against Embree 3 and POV-Ray", opt.reps, opt.quick);
     {

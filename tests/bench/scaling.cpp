@@ -656,35 +656,26 @@ void draw_charts(const std::string& out) {
 int main(int argc, char** argv) {
     set_program_name("lmm-scaling");
     Settings st;
-    bool reps_given = false;
+    CommonArgs args;
     for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            std::fputs(usage, stdout);
-            return 0;
-        } else if (a == "--quick") {
-            st.quick = true;
-        } else if (a == "--reps") {
-            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &st.reps))
-                die("--reps needs a whole number in [1, 1000]");
-            reps_given = true;
-            ++i;
-        } else if (a == "--more-lights") {
-            st.more_lights = true;
-        } else if (a == "--only-lights") {
-            st.only_lights = true;
-        } else if (a == "--out") {
-            if (i + 1 >= argc) die("--out needs a directory");
-            st.out = argv[++i];
-        } else {
-            std::fprintf(stderr, "lmm-scaling: unknown argument '%s'\n%s", a.c_str(), usage);
-            return 2;
+        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
+            case ArgStatus::taken: continue;
+            case ArgStatus::help: return 0;
+            case ArgStatus::bad: return 2;
+            case ArgStatus::not_common: break;
         }
+        const std::string a = argv[i];
+        if (a == "--more-lights") st.more_lights = true;
+        else if (a == "--only-lights") st.only_lights = true;
+        else return unknown_arg(argv[i], usage);
     }
+    st.quick = args.quick;
+    if (!args.dir.empty()) st.out = args.dir;
+    if (args.reps) st.reps = args.reps;
     if (st.quick) {
         st.timing_views = 1;
         st.target_frames = 10;
-        if (!reps_given) st.reps = 1;
+        if (!args.reps) st.reps = 1;
     }
     if (!ensure_dir(st.out)) return 1;
 

@@ -466,21 +466,22 @@ void temporal_section(const Options& o) {
 int main(int argc, char** argv) {
     set_program_name("lmm-stability");
     Options o;
+    // --reps is accepted like every benchmark's, but nothing here is timed or repeated.
+    const char* usage =
+        "usage: lmm-stability [--quick] [--out DIR]\n"
+        "  --quick    120x90 images, simd path only\n"
+        "  --out DIR  figures and CSV files (default out/bench/lmm-stability; --csv too)\n";
+    CommonArgs args;
     for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--quick") {
-            o.quick = true;
-        } else if (a == "--out" && i + 1 < argc) {
-            out_dir = argv[++i];
-        } else if (a == "--csv" && i + 1 < argc) {  // run_bench.sh's convention
-            out_dir = argv[++i];
-        } else if (a == "--reps" && i + 1 < argc) {  // lmm-bench's option: nothing here is timed
-            ++i;
-        } else {
-            std::fprintf(stderr, "usage: lmm-stability [--quick] [--out DIR]\n");
-            return 2;
+        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
+            case ArgStatus::taken: continue;
+            case ArgStatus::help: return 0;
+            case ArgStatus::bad: return 2;
+            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
         }
     }
+    o.quick = args.quick;
+    if (!args.dir.empty()) out_dir = args.dir;
     if (o.quick) o.w = 120, o.h = 90;
     if (!ensure_dir(out_dir)) return 1;
     // Not bench::print_machine: nothing here is timed or repeated; the measures are exact

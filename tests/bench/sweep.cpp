@@ -372,33 +372,19 @@ bool have_gnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") ==
 int main(int argc, char** argv) {
     set_program_name("lmm-sweep");
     Settings st;
-    bool reps_given = false;
+    CommonArgs args;
     for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            std::fputs(usage, stdout);
-            return 0;
-        } else if (a == "--quick") {
-            st.quick = true;
-        } else if (a == "--reps") {
-            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &st.reps)) {
-                std::fprintf(stderr, "lmm-sweep: --reps needs a whole number in [1, 1000]\n");
-                return 2;
-            }
-            reps_given = true;
-            ++i;
-        } else if (a == "--csv") {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "lmm-sweep: --csv needs a directory\n");
-                return 2;
-            }
-            st.dir = argv[++i];
-        } else {
-            std::fprintf(stderr, "lmm-sweep: unknown argument '%s'\n%s", a.c_str(), usage);
-            return 2;
+        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
+            case ArgStatus::taken: continue;
+            case ArgStatus::help: return 0;
+            case ArgStatus::bad: return 2;
+            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
         }
     }
-    if (!st.quick && !reps_given) st.reps = 5;
+    st.quick = args.quick;
+    st.dir = args.dir;
+    if (args.reps) st.reps = args.reps;
+    else if (!st.quick) st.reps = 5;
     if (st.quick) {
         st.width = 320, st.height = 240;
         st.hs = {0.05f, 0.15f, 0.3f};

@@ -82,4 +82,24 @@ void print_machine(const char* program, int reps, bool quick, FILE* md = nullptr
 /// Parses a whole number in [lo, hi]; false when s is not one.
 bool parse_int(const char* s, int lo, int hi, int* out);
 
+// --- Command line ----------------------------------------------------------------------------
+
+/// The options every benchmark program takes, so that `make bench BENCH_ARGS=...` can hand
+/// the same ones to all of them: --help, --quick, --reps N, and the output folder as --out DIR
+/// or --csv DIR (one option under two names).
+struct CommonArgs {
+    bool quick = false;
+    int reps = 0;     // 0: not given (each program has its own default)
+    std::string dir;  // empty: not given
+};
+
+enum class ArgStatus { taken, not_common, help, bad };
+
+/// Reads argv[*i] when it is a common option, advancing *i over its value; prints the usage
+/// for --help, and a message naming the option when its value is missing or bad.
+ArgStatus parse_common_arg(int argc, char** argv, int* i, const char* usage, CommonArgs* a);
+
+/// Prints "<program>: unknown argument 'arg'" and the usage on stderr; returns exit code 2.
+int unknown_arg(const char* arg, const char* usage);
+
 }  // namespace lmm::bench
