@@ -155,9 +155,10 @@ TYPED_TEST(AreaLightKernel, HalfPlaneEdgeHidesTheAnalyticShare) {
                 uint64_t rays = 0;
                 const double v = visibility_at_origin<TypeParam>(b.desc(), g.grid, n, {0, 0, 1},
                                                                  uint32_t(s), &rays);
-                if (L == 1)
+                if (L == 1) {
                     EXPECT_NEAR(v, want, sampling_bound(want, n))
                         << "x0 " << x0 << ", " << n << " samples, seed " << s;
+                }
                 mean += v * L;
             }
             mean /= seeds;
