@@ -324,7 +324,9 @@ TEST(KeptBlocks, RebuildIntoAKeptBlockMatchesAFreshBuild) {
         EXPECT_EQ(std::memcmp(fk.rgb.data(), ff.rgb.data(), fk.rgb.size() * sizeof(float)), 0)
             << "h = " << h << ": the picture differs";
         // 0.15 needs less than the 0.05 block already held: no new allocation.
-        if (h == 0.15f) EXPECT_EQ(kept.mesh_mem.data(), before);
+        if (h == 0.15f) {
+            EXPECT_EQ(kept.mesh_mem.data(), before);
+        }
     }
 }
 
