@@ -231,14 +231,7 @@ Table table_mesh(int reps) {
 int main(int argc, char** argv) {
     set_program_name("lmm-bench");
     CommonArgs args;
-    for (int i = 1; i < argc; ++i) {
-        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
-            case ArgStatus::taken: continue;
-            case ArgStatus::help: return 0;
-            case ArgStatus::bad: return 2;
-            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
-        }
-    }
+    if (const int rc = parse_args(argc, argv, usage, &args); rc >= 0) return rc;
     const bool quick = args.quick;
     const int reps = args.reps ? args.reps : quick ? 3 : 5;
     const std::string csv_dir = args.dir;

@@ -677,20 +677,16 @@ int main(int argc, char** argv) {
     set_program_name("lmm-peers");
     Options opt;
     CommonArgs args;
-    for (int i = 1; i < argc; ++i) {
-        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
-            case ArgStatus::taken: continue;
-            case ArgStatus::help: return 0;
-            case ArgStatus::bad: return 2;
-            case ArgStatus::not_common: break;
-        }
-        if (std::string(argv[i]) != "--scene") return unknown_arg(argv[i], usage);
-        if (i + 1 >= argc) {
+    const int rc = parse_args(argc, argv, usage, &args, [&](int argc_, char** argv_, int* i) {
+        if (std::string(argv_[*i]) != "--scene") return ArgStatus::unknown;
+        if (*i + 1 >= argc_) {
             std::fprintf(stderr, "lmm-peers: --scene needs a file name\n");
-            return 2;
+            return ArgStatus::bad;
         }
-        opt.scene = argv[++i];
-    }
+        opt.scene = argv_[++*i];
+        return ArgStatus::taken;
+    });
+    if (rc >= 0) return rc;
     opt.quick = args.quick;
     if (!args.dir.empty()) opt.out = args.dir;
     if (args.reps) opt.reps = args.reps;

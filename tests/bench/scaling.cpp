@@ -657,18 +657,14 @@ int main(int argc, char** argv) {
     set_program_name("lmm-scaling");
     Settings st;
     CommonArgs args;
-    for (int i = 1; i < argc; ++i) {
-        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
-            case ArgStatus::taken: continue;
-            case ArgStatus::help: return 0;
-            case ArgStatus::bad: return 2;
-            case ArgStatus::not_common: break;
-        }
-        const std::string a = argv[i];
+    const int rc = parse_args(argc, argv, usage, &args, [&](int, char** argv_, int* i) {
+        const std::string a = argv_[*i];
         if (a == "--more-lights") st.more_lights = true;
         else if (a == "--only-lights") st.only_lights = true;
-        else return unknown_arg(argv[i], usage);
-    }
+        else return ArgStatus::unknown;
+        return ArgStatus::taken;
+    });
+    if (rc >= 0) return rc;
     st.quick = args.quick;
     if (!args.dir.empty()) st.out = args.dir;
     if (args.reps) st.reps = args.reps;

@@ -472,14 +472,7 @@ int main(int argc, char** argv) {
         "  --quick    120x90 images, simd path only\n"
         "  --out DIR  figures and CSV files (default out/bench/lmm-stability; --csv too)\n";
     CommonArgs args;
-    for (int i = 1; i < argc; ++i) {
-        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
-            case ArgStatus::taken: continue;
-            case ArgStatus::help: return 0;
-            case ArgStatus::bad: return 2;
-            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
-        }
-    }
+    if (const int rc = parse_args(argc, argv, usage, &args); rc >= 0) return rc;
     o.quick = args.quick;
     if (!args.dir.empty()) out_dir = args.dir;
     if (o.quick) o.w = 120, o.h = 90;

@@ -373,14 +373,7 @@ int main(int argc, char** argv) {
     set_program_name("lmm-sweep");
     Settings st;
     CommonArgs args;
-    for (int i = 1; i < argc; ++i) {
-        switch (parse_common_arg(argc, argv, &i, usage, &args)) {
-            case ArgStatus::taken: continue;
-            case ArgStatus::help: return 0;
-            case ArgStatus::bad: return 2;
-            case ArgStatus::not_common: return unknown_arg(argv[i], usage);
-        }
-    }
+    if (const int rc = parse_args(argc, argv, usage, &args); rc >= 0) return rc;
     st.quick = args.quick;
     st.dir = args.dir;
     if (args.reps) st.reps = args.reps;

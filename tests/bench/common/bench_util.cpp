@@ -266,39 +266,40 @@ bool parse_int(const char* s, int lo, int hi, int* out) {
     return true;
 }
 
-ArgStatus parse_common_arg(int argc, char** argv, int* i, const char* usage, CommonArgs* a) {
-    const std::string arg = argv[*i];
-    if (arg == "--help" || arg == "-h") {
-        std::fputs(usage, stdout);
-        return ArgStatus::help;
-    }
-    if (arg == "--quick") {
-        a->quick = true;
-        return ArgStatus::taken;
-    }
-    if (arg == "--reps") {
-        if (!parse_int(*i + 1 < argc ? argv[*i + 1] : nullptr, 1, 1000, &a->reps)) {
-            std::fprintf(stderr, "%s: --reps needs a whole number in [1, 1000]\n",
-                         program.c_str());
-            return ArgStatus::bad;
+int parse_args(int argc, char** argv, const char* usage, CommonArgs* args,
+               const OwnOptions& own) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h") {
+            std::fputs(usage, stdout);
+            return 0;
+        } else if (arg == "--quick") {
+            args->quick = true;
+        } else if (arg == "--reps") {
+            if (!parse_int(i + 1 < argc ? argv[i + 1] : nullptr, 1, 1000, &args->reps)) {
+                std::fprintf(stderr, "%s: --reps needs a whole number in [1, 1000]\n",
+                             program.c_str());
+                return 2;
+            }
+            ++i;
+        } else if (arg == "--out" || arg == "--csv") {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "%s: %s needs a directory\n", program.c_str(),
+                             arg.c_str());
+                return 2;
+            }
+            args->dir = argv[++i];
+        } else {
+            const ArgStatus st = own ? own(argc, argv, &i) : ArgStatus::unknown;
+            if (st == ArgStatus::bad) return 2;
+            if (st == ArgStatus::unknown) {
+                std::fprintf(stderr, "%s: unknown argument '%s'\n%s", program.c_str(),
+                             arg.c_str(), usage);
+                return 2;
+            }
         }
-        ++*i;
-        return ArgStatus::taken;
     }
-    if (arg == "--out" || arg == "--csv") {
-        if (*i + 1 >= argc) {
-            std::fprintf(stderr, "%s: %s needs a directory\n", program.c_str(), arg.c_str());
-            return ArgStatus::bad;
-        }
-        a->dir = argv[++*i];
-        return ArgStatus::taken;
-    }
-    return ArgStatus::not_common;
-}
-
-int unknown_arg(const char* arg, const char* usage) {
-    std::fprintf(stderr, "%s: unknown argument '%s'\n%s", program.c_str(), arg, usage);
-    return 2;
+    return -1;
 }
 
 }  // namespace lmm::bench

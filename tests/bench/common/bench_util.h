@@ -93,13 +93,15 @@ struct CommonArgs {
     std::string dir;  // empty: not given
 };
 
-enum class ArgStatus { taken, not_common, help, bad };
+/// What a program's own option parser says of argv[*i]: taken (it may advance *i over a value),
+/// not one of its options, or bad (it has printed why).
+enum class ArgStatus { taken, unknown, bad };
+using OwnOptions = std::function<ArgStatus(int argc, char** argv, int* i)>;
 
-/// Reads argv[*i] when it is a common option, advancing *i over its value; prints the usage
-/// for --help, and a message naming the option when its value is missing or bad.
-ArgStatus parse_common_arg(int argc, char** argv, int* i, const char* usage, CommonArgs* a);
-
-/// Prints "<program>: unknown argument 'arg'" and the usage on stderr; returns exit code 2.
-int unknown_arg(const char* arg, const char* usage);
+/// Parses the whole command line: the common options into *args, any other argument through
+/// `own` (when given). Returns -1 to go on, else the exit code: 0 after --help (usage printed),
+/// 2 for an unknown argument or a bad value (a message naming it printed).
+int parse_args(int argc, char** argv, const char* usage, CommonArgs* args,
+               const OwnOptions& own = nullptr);
 
 }  // namespace lmm::bench
