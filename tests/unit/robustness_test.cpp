@@ -236,25 +236,6 @@ TEST_F(RenderRowsArgs, EachBadParameterHasItsStatus) {
 }
 
 // scene_validate: the right Status and a message naming the kind and index of the element.
-struct BadScene {
-    const char* what;
-    Status want;
-    const char* names;  // expected in the message
-};
-
-void expect_invalid(const test::SceneBuilder& sb, Status want, const std::string& names,
-                    const char* what) {
-    Diagnostic d;
-    EXPECT_EQ(scene_validate(sb.desc(), &d), want) << what << ": " << d.message;
-    EXPECT_NE(std::string(d.message).find(names), std::string::npos)
-        << what << ": message \"" << d.message << "\" does not name \"" << names << "\"";
-    // grid_build validates first, with the same answer.
-    test::CanaryBuffer buf(1 << 20);
-    Grid g;
-    Diagnostic d2;
-    EXPECT_EQ(grid_build(sb.desc(), GridParams{}, buf.data(), buf.size(), &g, &d2), want) << what;
-}
-
 test::SceneBuilder valid_scene() {
     test::SceneBuilder sb;
     sb.material(1.0f);
@@ -275,28 +256,28 @@ TEST(SceneValidate, NamesTheOffendingElement) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     test::SceneBuilder sb = valid_scene();
     sb.spheres[1].centre.y = nan;
-    expect_invalid(sb, Status::invalid_argument, "sphere 1", "NaN sphere centre");
+    test::expect_scene_refused(sb, Status::invalid_argument, "sphere 1", "NaN sphere centre");
     sb = valid_scene();
     sb.triangles[1].v[2].x = nan;
-    expect_invalid(sb, Status::invalid_argument, "triangle 1", "NaN triangle vertex");
+    test::expect_scene_refused(sb, Status::invalid_argument, "triangle 1", "NaN triangle vertex");
     sb = valid_scene();
     sb.polygon_vertices[4].z = nan;
-    expect_invalid(sb, Status::invalid_argument, "polygon vertex 4", "NaN polygon vertex");
+    test::expect_scene_refused(sb, Status::invalid_argument, "polygon vertex 4", "NaN polygon vertex");
     sb = valid_scene();
     sb.spheres[2].radius = -1;
-    expect_invalid(sb, Status::degenerate_scene, "sphere 2", "negative radius");
+    test::expect_scene_refused(sb, Status::degenerate_scene, "sphere 2", "negative radius");
     sb = valid_scene();
     sb.polygons[1].count = 2;
-    expect_invalid(sb, Status::degenerate_scene, "polygon 1", "polygon with 2 vertices");
+    test::expect_scene_refused(sb, Status::degenerate_scene, "polygon 1", "polygon with 2 vertices");
     sb = valid_scene();
     sb.spheres[2].material = 1;
-    expect_invalid(sb, Status::invalid_argument, "sphere 2", "sphere material out of range");
+    test::expect_scene_refused(sb, Status::invalid_argument, "sphere 2", "sphere material out of range");
     sb = valid_scene();
     sb.polygons[1].material = 9;
-    expect_invalid(sb, Status::invalid_argument, "polygon 1", "polygon material out of range");
+    test::expect_scene_refused(sb, Status::invalid_argument, "polygon 1", "polygon material out of range");
     sb = valid_scene();
     sb.triangles[1].material = 3;
-    expect_invalid(sb, Status::invalid_argument, "triangle 1", "triangle material out of range");
+    test::expect_scene_refused(sb, Status::invalid_argument, "triangle 1", "triangle material out of range");
 }
 
 // The host keeps its mesh block across builds (init tried on it first, grown on

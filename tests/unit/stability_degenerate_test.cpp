@@ -33,20 +33,6 @@ test::SceneBuilder valid() {
     return sb;
 }
 
-void expect_refused(const test::SceneBuilder& sb, Status want, const char* names,
-                    const std::string& what) {
-    Diagnostic d;
-    EXPECT_EQ(scene_validate(sb.desc(), &d), want) << what << ": " << d.message;
-    EXPECT_NE(std::string(d.message).find(names), std::string::npos)
-        << what << ": message \"" << d.message << "\" does not name \"" << names << "\"";
-    test::CanaryBuffer buf(1 << 20);
-    Grid g;
-    size_t n = 0;
-    EXPECT_EQ(grid_required_bytes(sb.desc(), GridParams{}, &n, nullptr), want) << what;
-    EXPECT_EQ(grid_build(sb.desc(), GridParams{}, buf.data(), buf.size(), &g, nullptr), want)
-        << what;
-}
-
 TEST(StabilityDegenerate, EveryNumberOfTheSceneIsChecked) {
     {
         Diagnostic d;
@@ -133,7 +119,7 @@ TEST(StabilityDegenerate, EveryNumberOfTheSceneIsChecked) {
     for (const Edit& e : edits) {
         test::SceneBuilder sb = valid();
         e.apply(sb);
-        expect_refused(sb, e.want, e.names, e.what);
+        test::expect_scene_refused(sb, e.want, e.names, e.what);
     }
 }
 

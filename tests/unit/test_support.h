@@ -156,4 +156,22 @@ inline ::testing::AssertionResult build_mesh(const SceneDesc& s, const Grid& g, 
     return ::testing::AssertionSuccess();
 }
 
+/// A bad scene is refused by scene_validate with `want` and a message that contains `names`
+/// (the element at fault), and the grid's size query and build, which validate first, give
+/// the same Status.
+inline void expect_scene_refused(const SceneBuilder& sb, Status want, const std::string& names,
+                                 const std::string& what) {
+    Diagnostic d;
+    EXPECT_EQ(scene_validate(sb.desc(), &d), want) << what << ": " << d.message;
+    EXPECT_NE(std::string(d.message).find(names), std::string::npos)
+        << what << ": message \"" << d.message << "\" does not name \"" << names << "\"";
+    CanaryBuffer buf(1 << 20);
+    Grid g;
+    size_t n = 0;
+    Diagnostic d2;
+    EXPECT_EQ(grid_required_bytes(sb.desc(), GridParams{}, &n, nullptr), want) << what;
+    EXPECT_EQ(grid_build(sb.desc(), GridParams{}, buf.data(), buf.size(), &g, &d2), want)
+        << what;
+}
+
 }  // namespace lmm::test
