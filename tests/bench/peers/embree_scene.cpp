@@ -50,6 +50,14 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
     b->upper_z = q.centre.z + q.radius;
 }
 
+glm::vec3 lane_origin(RTCRayN* ray, unsigned N, unsigned i) {
+    return {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
+}
+
+glm::vec3 lane_direction(RTCRayN* ray, unsigned N, unsigned i) {
+    return {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
+}
+
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
     const auto* info = static_cast<const GeomInfo*>(args->geometryUserPtr);
     const SphereRec& q = info->spheres[args->primID];
@@ -58,10 +66,7 @@ void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
     const unsigned N = args->N;
     for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] != -1) continue;
-        const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
-                          RTCRayN_org_z(ray, N, i));
-        const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
-                          RTCRayN_dir_z(ray, N, i));
+        const glm::vec3 o = lane_origin(ray, N, i), d = lane_direction(ray, N, i);
         float t0, t1;
         if (!sphere_roots(q, o, d, &t0, &t1)) continue;
         const float lo = RTCRayN_tnear(ray, N, i), hi = RTCRayN_tfar(ray, N, i);
@@ -85,10 +90,7 @@ void sphere_occluded(const RTCOccludedFunctionNArguments* args) {
     for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] != -1) continue;
         RTCRayN* ray = args->ray;
-        const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
-                          RTCRayN_org_z(ray, N, i));
-        const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
-                          RTCRayN_dir_z(ray, N, i));
+        const glm::vec3 o = lane_origin(ray, N, i), d = lane_direction(ray, N, i);
         float t0, t1;
         if (!sphere_roots(q, o, d, &t0, &t1)) continue;
         const float lo = RTCRayN_tnear(ray, N, i), hi = RTCRayN_tfar(ray, N, i);
