@@ -21,6 +21,10 @@ struct LightMeshData {
     // node; bit 30: every B node has the same bytes; bit 31: B is empty.
     uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
+    // Node certificates (kernels/node_certificates.h), filled while rendering: per used
+    // brick a state word (primitive << 2 | empty, busy or done), per stored node a bit.
+    uint32_t* cert_state;
+    uint64_t* cert_bits;
 
     /// Brick coordinates of used brick ub: the ub-th set bit of brick_bits, found by a binary
     /// search of the rank table and a select within its word.

@@ -36,6 +36,7 @@
 #include <utility>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
+#include "kernels/node_certificates.h"
 #include "lmm/config.h"
 #include "lmm/light_mesh.h"
 
@@ -81,6 +82,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
             }
         }
         brick_summary(m, ub, n);
+        certificates_forget(m, ub);
     }
 }
 
@@ -517,6 +519,7 @@ uint32_t segments_clear(const GridData<S>& g, const NearList& near, const Vec3<R
 
 struct LmmCounters {
     uint64_t points = 0, fallbacks = 0, nodes = 0, full_points = 0, node_tests = 0;
+    uint64_t certified = 0;  // points settled by a certified node (node_certificates.h)
 };
 
 /// The stored nodes that some point of a group could use: within reach of the group's points
@@ -893,16 +896,73 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
     return common.ref;
 }
 
+/// front_node_near's first try for every lane at once: the node nearest P + n r / 2 (lattice
+/// indices to cx, cy, cz), tested as in lmm_visibility (steps 1-2, inside the lane's candidate
+/// box and `inside_of`). Returns the lanes of `lanes` where it passes; whether it is stored
+/// is the caller's to look up.
+template <class Real, class S>
+uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, const Vec3<Real>& n,
+                           const num::Mask<Real>& lanes, const Prim<S>* inside_of, S* cx, S* cy,
+                           S* cz) {
+    const Real zero = num::constant<Real>(0.0);
+    const Vec3<Real> org(lm.origin);
+    const Real h(lm.h), half(S(0.5));
+    const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
+    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
+                        num::floor(c.z / h + half));
+    const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
+    const Vec3<Real> dx = x - P;
+    num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
+    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
+    for (int a = 0; a < 3; ++a) {
+        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
+        const Real oa(lm.origin[a]);
+        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
+        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
+                                   Real(S(lm.dims[a] - 1)));
+        ok = ok & (ia >= lo_a) & (ia <= hi_a);
+    }
+    if (inside_of) ok = ok & inside_solid(*inside_of, x);
+    num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
+    return num::bits(ok);
+}
+
+/// Lanes of `lanes` whose segment from the offset origin P + ng spawn_offset (as
+/// lmm_visibility forms it) to node (cx, cy, cz) no primitive of the near list blocks.
+template <class Real, class S>
+uint32_t front_segments_clear(const GridData<S>& g, const LightMeshData<S>& lm,
+                              const NearList& near, const Vec3<Real>& P, const Vec3<Real>& ng,
+                              const S* cx, const S* cy, const S* cz, uint32_t lanes) {
+    constexpr int L = num::lanes<Real>;
+    alignas(64) S px[L], py[L], pz[L], gx[L], gy[L], gz[L];
+    alignas(64) S ox[L], oy[L], oz[L], xx[L], xy[L], xz[L];
+    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+    const int t = __builtin_ctz(lanes);
+    for (int k = 0; k < L; ++k) {  // lanes outside `lanes`: any finite segment
+        const int at = ((lanes >> k) & 1) ? k : t;
+        // In scalars, as lmm_visibility forms its segments, so that the rounding is the same.
+        const Vec3<S> o =
+            Vec3<S>(px[at], py[at], pz[at]) + Vec3<S>(gx[at], gy[at], gz[at]) * g.spawn_offset;
+        const Vec3<S> xn = lm.node(int32_t(cx[at]), int32_t(cy[at]), int32_t(cz[at]));
+        ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
+    }
+    const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+    const Vec3<Real> xv(num::load<Real>(xx), num::load<Real>(xy), num::load<Real>(xz));
+    return lanes & segments_clear(g, near, ov, xv);
+}
+
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
 /// of it (so that `own_mode` is common): one near-primitive query and one class walk over
 /// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
 /// the lanes it settles and returns their bits; the others need lmm_visibility, which takes
 /// the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
-uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
-                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
-                         uint32_t own, int own_mode,
-                         S (*vbar)[num::lanes<Real>], NearList& near, LmmCounters& cnt) {
+uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
+                        const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
+                        uint32_t own, int own_mode, S (*vbar)[num::lanes<Real>],
+                        NearList& near, bool near_ready, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
@@ -914,8 +974,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         const Vec3<S> p(px[k], py[k], pz[k]);
         plo = vmin(plo, p), phi = vmax(phi, p);
     }
-    near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, own_mode == own_tested,
-                                 near.ids);
+    if (!near_ready)
+        near.count = near_primitives(g, plo, phi, near_radius(g, lm), own,
+                                     own_mode == own_tested, near.ids);
     near.common = nullptr;
     if (near.count < 0) return 0;
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
@@ -956,62 +1017,20 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
-    // front_node_near's first try for every lane at once: the node nearest P + n r / 2, tested
-    // as in lmm_visibility (steps 1-2, inside the lane's candidate box and `inside_of`); the
-    // lanes where it fails (or is not stored) try the rest one by one.
-    const Real zero = num::constant<Real>(0.0);
-    const Vec3<Real> org(lm.origin);
-    const Real h(lm.h), half(S(0.5));
-    const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
-    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
-                        num::floor(c.z / h + half));
-    const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
-    const Vec3<Real> dx = x - P;
-    num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
-    for (int a = 0; a < 3; ++a) {
-        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
-        const Real oa(lm.origin[a]);
-        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
-        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
-                                   Real(S(lm.dims[a] - 1)));
-        ok = ok & (ia >= lo_a) & (ia <= hi_a);
-    }
-    if (inside_of) ok = ok & inside_solid(*inside_of, x);
     alignas(64) S cx[L], cy[L], cz[L];
-    num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
-    const uint32_t first_ok = num::bits(ok);
+    const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     uint32_t settled = 0;
     if (near.count > 0) {
         // Primitives are near: the lanes' front nodes are tested as lmm_visibility tests its
-        // first candidate (the same segment from the offset origin, against the group's
-        // list), all lanes in one packet; the lanes whose node is stored and clear settle,
-        // the others list their candidates in lmm_visibility.
-        alignas(64) S ox[L], oy[L], oz[L], xx[L], xy[L], xz[L];
-        alignas(64) S gx[L], gy[L], gz[L];
-        num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+        // first candidate, all lanes in one packet; the lanes whose node is stored and clear
+        // settle, the others list their candidates in lmm_visibility.
         uint32_t tested = 0;
         for (uint32_t b = first_ok; b; b &= b - 1) {
             const int k = __builtin_ctz(b);
-            const int32_t at[3] = {int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])};
-            if (lm.find(at[0], at[1], at[2]) < 0) continue;
-            const Vec3<S> o =
-                Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
-            const Vec3<S> xn = lm.node(at[0], at[1], at[2]);
-            ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
-            tested |= 1u << k;
+            if (lm.find(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])) >= 0) tested |= 1u << k;
         }
         if (!tested) return 0;
-        for (int k = 0; k < L; ++k)
-            if (!((tested >> k) & 1)) {  // padding lanes: any finite segment
-                const int t = __builtin_ctz(tested);
-                ox[k] = ox[t], oy[k] = oy[t], oz[k] = oz[t], xx[k] = xx[t], xy[k] = xy[t];
-                xz[k] = xz[t];
-            }
-        const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
-        const Vec3<Real> xv(num::load<Real>(xx), num::load<Real>(xy), num::load<Real>(xz));
-        const uint32_t clear = tested & segments_clear(g, near, ov, xv);
+        const uint32_t clear = front_segments_clear(g, lm, near, P, ng, cx, cy, cz, tested);
         cnt.node_tests += uint64_t(__builtin_popcount(tested));
         for (uint32_t b = clear; b; b &= b - 1) {
             const int k = __builtin_ctz(b);
@@ -1036,6 +1055,73 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         ++cnt.points;
     }
     return settled;
+}
+
+/// The LMM shortcuts for lanes whose points lie on one primitive, on one side of it (so that
+/// `own_mode` is common). Lanes whose front node is certified (node_certificates.h) and
+/// visible settle with its bytes; the others go through lmm_group_walk. Fills
+/// vbar[light][lane] of the lanes it settles and returns their bits; the others need
+/// lmm_visibility, which takes the group's near list from `near`.
+template <class Real, class S = num::Scalar<Real>>
+uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
+                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
+                         uint32_t own, int own_mode, S (*vbar)[num::lanes<Real>],
+                         NearList& near, LmmCounters& cnt) {
+    constexpr int L = num::lanes<Real>;
+    if (own_mode == own_tested || !has_sides(g.prims[own]))
+        return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
+    const Real ids = lane_ids<Real>();
+    num::Mask<Real> lanes(false);
+    for (uint32_t b = group; b; b &= b - 1)
+        lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
+    const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
+    alignas(64) S cx[L], cy[L], cz[L];
+    const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
+    const uint8_t* lane_q[L];
+    uint32_t certified = 0;
+    for (uint32_t b = first_ok; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        const int32_t i = int32_t(cx[k]), j = int32_t(cy[k]), kk = int32_t(cz[k]);
+        const int64_t ub = lm.find_brick(i >> 2, j >> 2, kk >> 2);
+        if (ub < 0) continue;
+        const uint32_t slot = uint32_t((((kk & 3) * 4) + (j & 3)) * 4 + (i & 3));
+        const uint64_t mask = lm.node_mask[ub];
+        if (!((mask >> slot) & 1)) continue;
+        const uint32_t idx = lm.node_first[ub] +
+                             uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
+        if (!certificates_for(g, lm, uint32_t(ub), own) || !node_certified(lm, idx)) continue;
+        lane_q[k] = lm.q + size_t(idx) * lm.lights;
+        certified |= 1u << k;
+    }
+    if (!certified)
+        return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
+    alignas(64) S px[L], py[L], pz[L];
+    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    const int k0 = __builtin_ctz(group);
+    Vec3<S> plo(px[k0], py[k0], pz[k0]), phi = plo;
+    for (uint32_t b = group; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        const Vec3<S> p(px[k], py[k], pz[k]);
+        plo = vmin(plo, p), phi = vmax(phi, p);
+    }
+    near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, false, near.ids);
+    near.common = nullptr;
+    if (near.count < 0) return 0;
+    uint32_t settled = certified;
+    if (near.count > 0) {
+        settled = front_segments_clear(g, lm, near, P, ng, cx, cy, cz, certified);
+        cnt.node_tests += uint64_t(__builtin_popcount(certified));
+    }
+    for (uint32_t b = settled; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(lane_q[k][li]) / S(255);
+        ++cnt.points;
+        ++cnt.certified;
+    }
+    const uint32_t rest = group & ~settled;
+    if (!rest) return settled;
+    // The group's near list serves the rest (a superset of theirs).
+    return settled | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, true, cnt);
 }
 
 }  // namespace lmm::detail
