@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
             "{\"scene\":\"%s\",\"method\":\"%s\",\"path\":\"%s\",\"arch\":\"%s\",\"lanes\":%d,"
             "\"width\":%d,\"height\":%d,\"threads\":%d,\"eye_rays\":%llu,\"eye_hit_rays\":%llu,"
             "\"reflect_rays\":%llu,\"refract_rays\":%llu,\"tir_events\":%llu,"
-            "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"dense_nodes\":%llu,"
+            "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"lmm_certified_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"dense_nodes\":%llu,"
             "\"mesh_bytes\":%zu,\"dense_bytes\":%zu,\"grid_bytes\":%zu,\"mean_m\":%.4f,"
             "\"fallback_share\":%.6f,\"grid_ms\":%.3f,\"mesh_init_ms\":%.3f,\"mesh_compute_ms\":%.3f,"
             "\"build_ms\":%.3f,\"render_ms\":%.3f,\"light_radius\":%g,\"light_samples\":%u}\n",
@@ -199,6 +199,7 @@ int main(int argc, char** argv) {
             (unsigned long long)s.reflect_rays, (unsigned long long)s.refract_rays,
             (unsigned long long)s.tir_events, (unsigned long long)s.shadow_rays,
             (unsigned long long)s.lmm_points, (unsigned long long)s.lmm_full_points,
+            (unsigned long long)s.lmm_certified_points,
             (unsigned long long)s.node_tests, (unsigned long long)prep.mesh.stored_nodes,
             (unsigned long long)prep.mesh.dense_nodes, prep.mesh.bytes, prep.mesh.dense_bytes,
             prep.grid.bytes, mean_m, fallback, prep.grid_ms, prep.mesh_init_ms,

@@ -11,7 +11,8 @@ void RayStats::add(const RayStats& o) {
     eye_rays += o.eye_rays, eye_hit_rays += o.eye_hit_rays, reflect_rays += o.reflect_rays;
     refract_rays += o.refract_rays, tir_events += o.tir_events, shadow_rays += o.shadow_rays;
     lmm_points += o.lmm_points, lmm_fallbacks += o.lmm_fallbacks;
-    lmm_full_points += o.lmm_full_points, lmm_nodes += o.lmm_nodes, node_tests += o.node_tests;
+    lmm_full_points += o.lmm_full_points, lmm_certified_points += o.lmm_certified_points;
+    lmm_nodes += o.lmm_nodes, node_tests += o.node_tests;
 }
 
 namespace {

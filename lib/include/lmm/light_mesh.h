@@ -7,9 +7,12 @@
 // which bricks hold nodes; each such brick has a 24-byte record (64-bit node mask, index of
 // its first node, and two class fields, a 64-bit mask and a word, that say which of its nodes
 // share one visibility, for the exact shortcuts of rendering); node payloads are
-// `light_count` bytes each. A byte q means visibility q / 255 (for
-// light i, v = q * s_i / 255 with s_i = 1 without refraction), rounded half up:
-// q = floor(255 v + 0.5).
+// `light_count` bytes each. Rendering fills a cache of node certificates in the same block
+// (2 bits per brick, 1 bit per node; another exact shortcut): the mesh is written by
+// render_rows, atomically, and light_mesh_compute empties the cache of its bricks, so every
+// brick must be computed before rendering (as the lights' visibility needs anyway). A byte q
+// means visibility q / 255 (for light i, v = q * s_i / 255 with s_i = 1 without refraction),
+// rounded half up: q = floor(255 v + 0.5).
 //
 // Building takes two steps so that a job system can split the second: light_mesh_init lays
 // out the node set (single-threaded, cheap), light_mesh_compute fills the visibility of a

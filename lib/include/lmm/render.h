@@ -46,6 +46,7 @@ struct RayStats {
     uint64_t lmm_points = 0;      // points where D(P) was formed (some light with n.l > 0)
     uint64_t lmm_fallbacks = 0;   // of those, m = 0: shadow rays instead
     uint64_t lmm_full_points = 0; // points whose D(P) was formed in full (not by a shortcut)
+    uint64_t lmm_certified_points = 0;  // points settled by a certified node (a shortcut)
     uint64_t lmm_nodes = 0;       // sum of m over the full points
     uint64_t node_tests = 0;      // segment tests P -> node
     void add(const RayStats& o);
@@ -56,7 +57,10 @@ size_t render_scratch_bytes(const SceneDesc& scene, const RenderParams& params);
 
 /// Renders rows [row_begin, row_end) of the camera's image into `rgb` (linear RGB floats,
 /// (row_end - row_begin) * width * 3, row row_begin first). `mesh` is needed for Method::lmm
-/// and must be computed with the same grid. Statistics are added to *stats when not null.
+/// and must be computed with the same grid, every brick of it; with the shortcuts on, LMM
+/// fills the mesh's certificate cache (lmm/light_mesh.h), so renders from several threads
+/// share the mesh but must not overlap light_mesh_compute. Statistics are added to *stats
+/// when not null.
 /// In SPD mode, ray counts of corner row y are credited to the range holding row y (the last
 /// range also gets corner row H), so ranges that tile the image count every ray once.
 [[nodiscard]] Status render_rows(const SceneDesc& scene, const Grid& grid, const LightMesh* mesh,

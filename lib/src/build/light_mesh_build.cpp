@@ -404,8 +404,8 @@ Sizes layout(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nod
     z.off_first = at, at = align_up(at + 4 * bricks);
     z.off_coord = at, at = align_up(at + 8 * bricks);
     z.off_uniform = at, at = align_up(at + 4 * bricks);
-    z.off_cert_state = at, at = align_up(at + 4 * bricks);
-    z.off_cert_bits = at, at = align_up(at + 8 * ((size_t(nodes) + 63) / 64));
+    z.off_cert_state = at, at = align_up(at + 4 * ((size_t(bricks) + 15) / 16));
+    z.off_cert_bits = at, at = align_up(at + 4 * ((size_t(nodes) + 31) / 32));
     z.off_q = at, at = align_up(at + size_t(nodes) * lights);
     z.total = at;
     return z;
@@ -468,7 +468,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
     auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
     auto* cert_state = reinterpret_cast<uint32_t*>(base + z.off_cert_state);
-    auto* cert_bits = reinterpret_cast<uint64_t*>(base + z.off_cert_bits);
+    auto* cert_bits = reinterpret_cast<uint32_t*>(base + z.off_cert_bits);
     const uint64_t words = (L.bricks_dense + 63) / 64;
     std::memset(brick_bits, 0, 8 * words);
     uint32_t first = 0;
@@ -483,8 +483,8 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     // The records are consumed; the rest of the block may be cleared.
     std::memset(class_a, 0, 8 * size_t(bricks));
     std::memset(uniform, 0, 4 * size_t(bricks));
-    std::memset(cert_state, 0, 4 * size_t(bricks));
-    std::memset(cert_bits, 0, 8 * ((size_t(nodes) + 63) / 64));
+    std::memset(cert_state, 0, 4 * ((size_t(bricks) + 15) / 16));
+    std::memset(cert_bits, 0, 4 * ((size_t(nodes) + 31) / 32));
     uint32_t rank = 0;
     for (uint64_t w = 0; w < words; ++w) {
         brick_rank[w] = rank;

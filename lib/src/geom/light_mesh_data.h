@@ -1,8 +1,12 @@
 // The light mesh's layout in memory, and node lookup (see lmm/light_mesh.h for the design).
 #pragma once
 #include "geom/vec3.h"
+#include "num/atomic.h"
 
 namespace lmm::detail {
+
+/// States of a brick's node certificates (kernels/node_certificates.h); busy -> done sets a bit.
+enum : uint32_t { cert_empty = 0, cert_busy = 1, cert_done = 3 };
 
 template <class S>
 struct LightMeshData {
@@ -22,9 +26,15 @@ struct LightMeshData {
     uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
     // Node certificates (kernels/node_certificates.h), filled while rendering: per used
-    // brick a state word (primitive << 2 | empty, busy or done), per stored node a bit.
+    // brick a 2-bit state (cert_empty, cert_busy, cert_done; 16 to a word), per stored node
+    // a bit (32 to a word). Shared by the render threads: atomic words.
     uint32_t* cert_state;
-    uint64_t* cert_bits;
+    uint32_t* cert_bits;
+
+    /// Empties the certificate state of used brick ub (its bytes changed).
+    void forget_certificates(uint32_t ub) const {
+        atomic::fetch_and(&cert_state[ub >> 4], ~(uint32_t(3) << (2 * (ub & 15))));
+    }
 
     /// Brick coordinates of used brick ub: the ub-th set bit of brick_bits, found by a binary
     /// search of the rank table and a select within its word.
@@ -81,5 +91,19 @@ template <class Real>
 inline Real quantize_visibility(const Real& v) {
     return num::floor(v * num::constant<Real>(255.0) + num::constant<Real>(0.5 + 1.0 / 4096));
 }
+
+/// q / 255 for every byte q, as the division gives it (a table: the division is slow and a
+/// product with 1 / 255 rounds differently).
+template <class S>
+struct ByteVisibility {
+    S v[256];
+    constexpr ByteVisibility() : v{} {
+        for (int q = 0; q < 256; ++q) v[q] = S(q) / S(255);
+    }
+};
+template <class S>
+inline constexpr ByteVisibility<S> byte_visibility_table{};
+template <class S>
+inline S byte_visibility(uint8_t q) { return byte_visibility_table<S>.v[q]; }
 
 }  // namespace lmm::detail

@@ -36,7 +36,6 @@
 #include <utility>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
-#include "kernels/node_certificates.h"
 #include "lmm/config.h"
 #include "lmm/light_mesh.h"
 
@@ -82,7 +81,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
             }
         }
         brick_summary(m, ub, n);
-        certificates_forget(m, ub);
+        m.forget_certificates(ub);
     }
 }
 
@@ -482,6 +481,12 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
     return n;
 }
 
+}  // namespace lmm::detail
+
+#include "kernels/node_certificates.h"
+
+namespace lmm::detail {
+
 /// Primitives near a point or a group of points (near_primitives); count -1: too many, walk
 /// the grid.
 struct NearList {
@@ -661,25 +666,41 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         return 1;
     };
     int tested = 0;
-    if (known && nn != 0) {
-        // Known bytes: the node nearest P + n r / 2 (front_node_near's first try) is the
-        // likeliest in D(P); when it passes steps 1-2 and its segment is clear, it settles P.
+    // The front node: the node nearest P + n r / 2 (front_node_near's first try), the likeliest
+    // in D(P). When it passes steps 1-2, is visible, and its bytes are known common to every
+    // candidate (the group probe) or it is certified (node_certificates.h), it settles P.
+    const bool certifiable = shortcuts && own_mode != own_tested && has_sides(g.prims[own]);
+    if ((known && nn != 0) || certifiable) {
         const Vec3<S> c = P + n * (S(0.5) * lm.r) - lm.origin;
         const int32_t at[3] = {int32_t(std::floor(c.x / lm.h + S(0.5))),
                                int32_t(std::floor(c.y / lm.h + S(0.5))),
                                int32_t(std::floor(c.z / lm.h + S(0.5)))};
         bool in_box = true;
         for (int a = 0; a < 3; ++a) in_box = in_box && at[a] >= lo[a] && at[a] <= hi[a];
-        if (in_box) {
-            const Vec3<S> x = lm.node(at[0], at[1], at[2]), dx = x - P;
-            if (dot(dx, dx) <= lm.r2 && dot(dx, n) > lm.eps &&
-                (!inside_only || inside_solid(g.prims[own], x)) &&
-                lm.find(at[0], at[1], at[2]) >= 0) {
-                for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
-                nc = 1;
-                if (visible(0)) return settle_known();
-                nc = 0;
+        const Vec3<S> x = lm.node(at[0], at[1], at[2]), dx = x - P;
+        const int64_t f = in_box && dot(dx, dx) <= lm.r2 && dot(dx, n) > lm.eps &&
+                                  (!inside_only || inside_solid(g.prims[own], x))
+                              ? lm.find(at[0], at[1], at[2])
+                              : -1;
+        const uint8_t* bytes = f < 0 ? nullptr : known;
+        bool certified = false;
+        if (f >= 0 && !bytes && certifiable) {
+            const int64_t ub = lm.find_brick(at[0] >> 2, at[1] >> 2, at[2] >> 2);
+            certified = certificates_ready<Real>(g, lm, uint32_t(ub)) &&
+                        node_certified(lm, uint32_t(f));
+            if (certified) bytes = lm.q + size_t(f) * lm.lights;
+        }
+        if (bytes) {
+            for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
+            nc = 1;
+            if (nn == 0 || visible(0)) {
+                ++cnt.points;
+                cnt.certified += certified ? 1 : 0;
+                for (uint32_t li = 0; li < lm.lights; ++li)
+                    vbar[li] = byte_visibility<S>(bytes[li]);
+                return 1;
             }
+            nc = 0;
         }
     }
     // The group's node list (shortcuts only) holds every candidate of P: steps 1-2 run on
@@ -1079,17 +1100,26 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     const uint8_t* lane_q[L];
     uint32_t certified = 0;
+    // The lanes' front nodes mostly share a brick or two: look each brick up once.
+    int32_t at[3] = {-1, -1, -1};
+    bool ready = false;
+    uint64_t mask = 0;
+    uint32_t first = 0;
     for (uint32_t b = first_ok; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
         const int32_t i = int32_t(cx[k]), j = int32_t(cy[k]), kk = int32_t(cz[k]);
-        const int64_t ub = lm.find_brick(i >> 2, j >> 2, kk >> 2);
-        if (ub < 0) continue;
+        if ((i >> 2) != at[0] || (j >> 2) != at[1] || (kk >> 2) != at[2]) {
+            at[0] = i >> 2, at[1] = j >> 2, at[2] = kk >> 2;
+            const int64_t ub = lm.find_brick(at[0], at[1], at[2]);
+            ready = ub >= 0 && certificates_ready<Real>(g, lm, uint32_t(ub));
+            if (ready) mask = lm.node_mask[ub], first = lm.node_first[ub];
+        }
+        if (!ready) continue;
         const uint32_t slot = uint32_t((((kk & 3) * 4) + (j & 3)) * 4 + (i & 3));
-        const uint64_t mask = lm.node_mask[ub];
         if (!((mask >> slot) & 1)) continue;
-        const uint32_t idx = lm.node_first[ub] +
-                             uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
-        if (!certificates_for(g, lm, uint32_t(ub), own) || !node_certified(lm, idx)) continue;
+        const uint32_t idx =
+            first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
+        if (!node_certified(lm, idx)) continue;
         lane_q[k] = lm.q + size_t(idx) * lm.lights;
         certified |= 1u << k;
     }
@@ -1114,7 +1144,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     for (uint32_t b = settled; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
-        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(lane_q[k][li]) / S(255);
+        for (uint32_t li = 0; li < lm.lights; ++li)
+            vbar[li][k] = byte_visibility<S>(lane_q[k][li]);
         ++cnt.points;
         ++cnt.certified;
     }

@@ -1,32 +1,31 @@
-// Node certificates: an exact shortcut of D(P) that replaces the group probe's brick walk.
+// Node certificates: an exact shortcut of D(P) that spares the group probe its brick walk.
 //
-// A node x of brick b is certified for primitive p when every stored node y within 2r of x
-// that is not clearly on the other side of p's surface (the other side of a plane, the other
-// of inside and outside a sphere or box) stores x's bytes. Let P be a point on p (p flat
-// shaded or a convex solid) and x a node of D(P) in a brick certified for p. Every candidate
-// y of P lies within r of P, so within 2r of x, and on P's side of p: in front of P's tangent
-// plane, which for a plane is p's own side and for a convex solid is its outside; from inside
-// a solid, D(P) holds inside nodes only (p blocks the rest). So all of D(P) stores x's bytes
-// and vbar = q(x) / 255, bit for bit the literal mean. One visible node then settles P, with
-// no walk over the bricks around it.
+// A stored node x is certified when exactly one primitive p comes within r of it (by bounding
+// box, and for a sphere by its centre) and every stored node y within 2r of x that is not
+// clearly on the other side of p's surface (the other side of its plane, or the other of
+// inside and outside a sphere or box) stores x's bytes. Let P be a point on its own primitive
+// (flat shaded or a convex solid) and x a node of D(P) that is certified. P lies within r of
+// x, so its primitive is the one p. Every candidate of P lies within r of P, so within 2r of
+// x, and on P's side of p: in front of P's tangent plane, which for a plane is p's side and for
+// a convex solid its outside; from inside a solid D(P) holds inside nodes only (p blocks the
+// rest). So all of D(P) stores x's bytes and vbar = q(x) / 255, bit for bit the literal mean:
+// one visible node settles P, without the walk over the bricks around it.
 //
-// Certificates are filled lazily, brick by brick, by the render threads that first need them
-// (for the primitive of the point asking), in two arrays of the light mesh block: a state word
-// per brick (atomic: empty, busy, done, with the primitive) and a bit per node. They depend on
-// the bytes of the bricks around b, so light_mesh_compute empties the states of its bricks'
-// neighbourhoods; a thread that finds a brick busy simply does without.
+// Certificates are filled lazily, a brick at a time, by the render thread that first asks
+// for a node of the brick: a 2-bit state per brick (empty, busy, done; atomic, 32 bricks to a
+// word) and a bit per stored node, in the light mesh block (LightMeshData). They read the
+// bytes of the bricks around, so light_mesh_compute empties the states of the bricks it
+// computes, and a render needs every brick computed (as it does anyway). A thread that finds
+// a brick busy does without.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
-#include "geom/light_mesh_data.h"
 #include "geom/grid_data.h"
+#include "geom/light_mesh_data.h"
 
 namespace lmm::detail {
-
-enum : uint32_t { cert_empty = 0, cert_busy = 1, cert_done = 2 };
 
 /// Whether p's surface has two sides a certificate can use: planar and flat shaded, or a
 /// convex solid. A smooth-shaded triangle's tangent planes are not its plane.
@@ -35,40 +34,70 @@ inline bool has_sides(const Prim<S>& p) {
     return !(p.kind == prim_triangle && p.first != no_normals);
 }
 
-/// Plane of a planar primitive: unit normal and offset (n.x = d on the plane).
-template <class S>
-inline void prim_plane(const Prim<S>& p, Vec3<S>* n, S* d) {
-    if (p.kind == prim_polygon) {
-        *n = p.a, *d = p.b.x;
-    } else {
-        *n = normalize(cross(p.b, p.c));
-        *d = dot(*n, p.a);
-    }
-}
-
-/// Signed side of a point: distance from a plane, from a sphere's surface, or to a box's
-/// surface (negative inside).
+/// Signed side of points relative to p: distance from its plane, from a sphere's surface, or
+/// to a box's surface (negative inside). Works on numbers and on packets.
 template <class S>
 struct SurfaceSide {
-    const Prim<S>& p;
-    Vec3<S> n;
+    const Prim<S>* p = nullptr;
+    Vec3<S> n{S(0), S(0), S(0)};  // planar: unit normal and offset, n.x = d on the plane
     S d = S(0);
-    explicit SurfaceSide(const Prim<S>& prim) : p(prim), n(S(0), S(0), S(0)) {
-        if (p.kind == prim_polygon || p.kind == prim_triangle) prim_plane(p, &n, &d);
+
+    SurfaceSide() = default;
+    explicit SurfaceSide(const Prim<S>& prim) : p(&prim) {
+        if (prim.kind == prim_polygon) {
+            n = prim.a, d = prim.b.x;
+        } else if (prim.kind == prim_triangle) {
+            n = normalize(cross(prim.b, prim.c));
+            d = dot(n, prim.a);
+        }
     }
-    S operator()(const Vec3<S>& y) const {
-        switch (p.kind) {
+    template <class Real>
+    Real operator()(const Vec3<Real>& y) const {
+        const Real zero = num::constant<Real>(0.0);
+        switch (p->kind) {
             case prim_sphere:
-                return length(y - p.a) - p.b.x;
+                return length(y - Vec3<Real>(p->a)) - Real(p->b.x);
             case prim_box: {
-                const Vec3<S> in = vmin(y - p.a, p.b - y);
-                const S inset = std::min(in.x, std::min(in.y, in.z));
-                if (inset > S(0)) return -inset;
-                const Vec3<S> out = vmax(vmax(p.a - y, y - p.b), Vec3<S>(S(0), S(0), S(0)));
-                return length(out);
+                const Vec3<Real> a(p->a), b(p->b);
+                const Vec3<Real> in = vmin(y - a, b - y);
+                const Real inset = num::min(in.x, num::min(in.y, in.z));
+                const Vec3<Real> out = vmax(vmax(a - y, y - b), Vec3<Real>(zero, zero, zero));
+                return num::select(inset > zero, -inset, length(out));
             }
             default:
-                return dot(y, n) - d;
+                return dot(y, Vec3<Real>(n)) - Real(d);
+        }
+    }
+    /// Bounds [lo, hi] of the side over the box [b0, b1] (loose where that is cheaper).
+    void range(const Vec3<S>& b0, const Vec3<S>& b1, S* lo, S* hi) const {
+        const S inf = std::numeric_limits<S>::infinity();
+        const Vec3<S> zero(S(0), S(0), S(0));
+        switch (p->kind) {
+            case prim_sphere:
+                *lo = length(vmax(vmax(b0 - p->a, p->a - b1), zero)) - p->b.x;
+                *hi = length(vmax(b1 - p->a, p->a - b0)) - p->b.x;
+                return;
+            case prim_box: {
+                *lo = -inf, *hi = inf;
+                const Vec3<S> gap = vmax(vmax(p->a - b1, b0 - p->b), zero);
+                if (gap.x > S(0) || gap.y > S(0) || gap.z > S(0)) {
+                    *lo = length(gap);  // wholly outside
+                    return;
+                }
+                const Vec3<S> in = vmin(b0 - p->a, p->b - b1);
+                const S inset = std::min(in.x, std::min(in.y, in.z));
+                if (inset > S(0)) *hi = -inset;  // wholly inside
+                return;
+            }
+            default: {
+                S l = -d, h = -d;
+                for (int a = 0; a < 3; ++a) {
+                    const S u = b0[a] * n[a], v = b1[a] * n[a];
+                    l += std::min(u, v), h += std::max(u, v);
+                }
+                *lo = l, *hi = h;
+                return;
+            }
         }
     }
 };
@@ -80,46 +109,7 @@ inline bool same_bytes(const uint8_t* a, const uint8_t* b, uint32_t lights) {
     return true;
 }
 
-/// Bounds [lo, hi] of surface_side over the box [b0, b1] (loose where it is cheap to be).
-template <class S>
-inline void side_range(const Prim<S>& p, const Vec3<S>& b0, const Vec3<S>& b1, S* lo, S* hi) {
-    const S inf = std::numeric_limits<S>::infinity();
-    const Vec3<S> zero(S(0), S(0), S(0));
-    switch (p.kind) {
-        case prim_sphere: {
-            const Vec3<S> nearv = vmax(vmax(b0 - p.a, p.a - b1), zero);
-            const Vec3<S> farv = vmax(b1 - p.a, p.a - b0);
-            *lo = length(nearv) - p.b.x, *hi = length(farv) - p.b.x;
-            return;
-        }
-        case prim_box: {
-            *lo = -inf, *hi = inf;
-            const Vec3<S> gap = vmax(vmax(p.a - b1, b0 - p.b), zero);
-            if (gap.x > S(0) || gap.y > S(0) || gap.z > S(0)) {
-                *lo = length(gap);  // wholly outside
-                return;
-            }
-            const Vec3<S> in = vmin(b0 - p.a, p.b - b1);
-            const S inset = std::min(in.x, std::min(in.y, in.z));
-            if (inset > S(0)) *hi = -inset;  // wholly inside
-            return;
-        }
-        default: {
-            Vec3<S> n;
-            S d;
-            prim_plane(p, &n, &d);
-            S l = -d, h = -d;
-            for (int a = 0; a < 3; ++a) {
-                const S u = b0[a] * n[a], v = b1[a] * n[a];
-                l += std::min(u, v), h += std::max(u, v);
-            }
-            *lo = l, *hi = h;
-            return;
-        }
-    }
-}
-
-/// Side tolerance: far above float rounding of points on a surface and of node positions,
+/// Side tolerance: far above the float rounding of points on a surface and of node positions,
 /// far below eps (no stored node lies that close to a surface).
 template <class S>
 inline S certificate_tolerance(const LightMeshData<S>& lm) {
@@ -130,82 +120,128 @@ inline S certificate_tolerance(const LightMeshData<S>& lm) {
     return S(1.0 / 1024) * lm.r + S(1e-5) * mag;
 }
 
-/// Bricks on each side of a brick whose nodes may lie within 2r (plus tolerance) of its
-/// nodes: a node offset of at most R / h lattice steps from local coordinates 0..3.
+/// Bricks on each side of a brick whose nodes may lie within 2r (plus tolerance) of its own:
+/// a node offset of at most R / h steps from local coordinates 0..3.
 template <class S>
 inline int32_t certificate_reach(const LightMeshData<S>& lm) {
     const S R = S(2) * lm.r + certificate_tolerance(lm);
     return (3 + int32_t(std::floor(R / lm.h))) / 4;
 }
 
-/// Empties the certificate state of used brick ub (its bytes changed). Certificates read the
-/// bytes of the bricks around theirs, so a render needs every brick computed since init or
-/// since the lights last changed (which light_mesh_compute asks of its callers anyway).
+/// Positions of the 64 node slots of brick (bi, bj, bk), slot order, into xs, ys, zs.
 template <class S>
-inline void certificates_forget(const LightMeshData<S>& lm, uint32_t ub) {
-    __atomic_store_n(&lm.cert_state[ub], cert_empty, __ATOMIC_RELAXED);
+inline void brick_slot_positions(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
+                                 S* xs, S* ys, S* zs) {
+    for (int s = 0; s < 64; ++s) {
+        const Vec3<S> x = lm.node(4 * bi + (s & 3), 4 * bj + ((s >> 2) & 3), 4 * bk + (s >> 4));
+        xs[s] = x.x, ys[s] = x.y, zs[s] = x.z;
+    }
 }
 
-/// Computes the certificates of used brick ub for primitive p (has_sides) and sets its bits.
-/// The brick's nodes fall into keys (bytes, side). The nodes around that could break a key's
-/// certificates (other bytes, not clearly on the other side, within 2r) strike the key's
-/// nodes they reach; neighbour bricks come nearest first and class by class (brick_summary),
-/// so that a key whose nodes are all struck stops looking early.
-template <class S>
-void certify_brick(const LightMeshData<S>& lm, uint32_t ub, const Prim<S>& p) {
+/// Slots of `want` whose position (xs, ys, zs) passes test(x) (a packet test), as a mask.
+template <class Real, class S, class Test>
+inline uint64_t slots_passing(uint64_t want, const S* xs, const S* ys, const S* zs,
+                              Test&& test) {
+    constexpr int L = num::lanes<Real>;
+    constexpr uint64_t lane_bits = L >= 64 ? ~uint64_t(0) : ((uint64_t(1) << L) - 1);
+    uint64_t out = 0;
+    for (int base = 0; base < 64; base += L) {
+        if (!((want >> base) & lane_bits)) continue;
+        const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
+                           num::load<Real>(zs + base));
+        out |= uint64_t(num::bits(test(x))) << base;
+    }
+    return out & want;
+}
+
+/// Computes the certificates of used brick ub (its bits in cert_bits; see the top of file).
+template <class Real, class S>
+void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
     constexpr int max_keys = 4;
-    const SurfaceSide<S> surface_side(p);
     const S tol = certificate_tolerance(lm);
-    const S R = S(2) * lm.r + tol, R2 = R * R;
+    const S R = S(2) * lm.r + tol, R2 = R * R, near_r = lm.r + tol;
     const uint32_t L = lm.lights;
     int32_t bc[3];
     lm.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
+    alignas(64) S xs[64], ys[64], zs[64];
+    brick_slot_positions(lm, bc[0], bc[1], bc[2], xs, ys, zs);
+    const uint64_t mask = lm.node_mask[ub];
+    const Vec3<S> zero(S(0), S(0), S(0));
+    // The primitives near the brick, then the slots with exactly one of them within r.
+    const Vec3<S> box0(xs[0], ys[0], zs[0]), box1(xs[63], ys[63], zs[63]);
+    uint32_t ids[max_near];
+    const int count = near_primitives(g, box0, box1, near_r, ~0u, true, ids);
+    if (count <= 0) return;
+    uint64_t once = 0, twice = 0, slot_of[max_near];
+    for (int i = 0; i < count; ++i) {
+        const Prim<S>& p = g.prims[ids[i]];
+        const Real r2(near_r * near_r), lim(near_r + p.b.x);
+        slot_of[i] = slots_passing<Real>(mask, xs, ys, zs, [&](const Vec3<Real>& x) {
+            const Real zr = num::constant<Real>(0.0);
+            const Vec3<Real> gap =
+                vmax(vmax(Vec3<Real>(p.lo) - x, x - Vec3<Real>(p.hi)), Vec3<Real>(zr, zr, zr));
+            num::Mask<Real> m = dot(gap, gap) <= r2;
+            if (p.kind == prim_sphere) m = m & (length(x - Vec3<Real>(p.a)) <= lim);
+            return m;
+        });
+        twice |= once & slot_of[i];
+        once |= slot_of[i];
+    }
+    const uint64_t single = once & ~twice;
+    // Keys: (primitive, side, bytes) of the brick's certifiable nodes.
     struct Key {
-        const uint8_t* q;
+        SurfaceSide<S> side_of;
         int side;
+        const uint8_t* q;
         uint64_t live;   // slots of the key's nodes not struck yet
-        Vec3<S> lo, hi;  // box of those nodes
+        Vec3<S> lo, hi;  // box of the key's nodes
     };
     Key keys[max_keys];
     int nkeys = 0;
-    alignas(64) S xs[64], ys[64], zs[64];  // node positions by slot
-    const uint64_t mask = lm.node_mask[ub];
     const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * L;
-    int c = 0;
-    for (uint64_t bits = mask; bits; bits &= bits - 1, ++c) {
-        const int nb = __builtin_ctzll(bits);
-        const Vec3<S> x =
-            lm.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3), 4 * bc[2] + (nb >> 4));
-        xs[nb] = x.x, ys[nb] = x.y, zs[nb] = x.z;
-        const S sx = surface_side(x);
-        if (!(std::fabs(sx) > tol)) continue;  // on the surface: no side, no certificate
-        const int side = sx > S(0) ? 1 : -1;
-        const uint8_t* qx = q0 + size_t(c) * L;
-        int k = 0;
-        while (k < nkeys && !(keys[k].side == side && same_bytes(keys[k].q, qx, L))) ++k;
-        if (k == nkeys) {
-            if (nkeys == max_keys) continue;
-            keys[k].q = qx, keys[k].side = side, keys[k].live = 0;
-            keys[k].lo = x, keys[k].hi = x;
-            ++nkeys;
+    for (int i = 0; i < count; ++i) {
+        const uint64_t own = slot_of[i] & single;
+        if (!own || !has_sides(g.prims[ids[i]])) continue;
+        const SurfaceSide<S> side_of(g.prims[ids[i]]);
+        const uint64_t pos = slots_passing<Real>(
+            own, xs, ys, zs, [&](const Vec3<Real>& x) { return side_of(x) > Real(tol); });
+        const uint64_t neg = slots_passing<Real>(
+            own, xs, ys, zs, [&](const Vec3<Real>& x) { return side_of(x) < Real(-tol); });
+        for (uint64_t bits = pos | neg; bits; bits &= bits - 1) {
+            const int s = __builtin_ctzll(bits);
+            const int side = ((pos >> s) & 1) ? 1 : -1;
+            const uint8_t* qx =
+                q0 + size_t(__builtin_popcountll(mask & ((uint64_t(1) << s) - 1))) * L;
+            int k = 0;
+            while (k < nkeys && !(keys[k].side_of.p == side_of.p && keys[k].side == side &&
+                                  same_bytes(keys[k].q, qx, L)))
+                ++k;
+            const Vec3<S> x(xs[s], ys[s], zs[s]);
+            if (k == nkeys) {
+                if (nkeys == max_keys) continue;
+                keys[k].side_of = side_of, keys[k].side = side, keys[k].q = qx;
+                keys[k].live = 0, keys[k].lo = x, keys[k].hi = x;
+                ++nkeys;
+            }
+            keys[k].live |= uint64_t(1) << s;
+            keys[k].lo = vmin(keys[k].lo, x), keys[k].hi = vmax(keys[k].hi, x);
         }
-        keys[k].live |= uint64_t(1) << nb;
-        keys[k].lo = vmin(keys[k].lo, x), keys[k].hi = vmax(keys[k].hi, x);
     }
     uint32_t open = (1u << nkeys) - 1;  // keys with live nodes
     // Strikes the live nodes of key k within R of y.
     auto strike = [&](int k, const Vec3<S>& y) {
         Key& key = keys[k];
-        for (uint64_t bits = key.live; bits; bits &= bits - 1) {
-            const int s = __builtin_ctzll(bits);
-            const S dx = xs[s] - y.x, dy = ys[s] - y.y, dz = zs[s] - y.z;
-            if (dx * dx + dy * dy + dz * dz <= R2) key.live &= ~(uint64_t(1) << s);
-        }
+        const Vec3<Real> yv(y);
+        const Real r2(R2);
+        key.live &= ~slots_passing<Real>(key.live, xs, ys, zs, [&](const Vec3<Real>& x) {
+            const Vec3<Real> dv = x - yv;
+            return dot(dv, dv) <= r2;
+        });
         if (!key.live) open &= ~(1u << k);
     };
+    alignas(64) S nx[64], ny[64], nz[64];
     const int32_t reach = certificate_reach(lm);
-    const Vec3<S> zero(S(0), S(0), S(0));
-    // Neighbour bricks by rings of growing Chebyshev distance.
+    // Neighbour bricks by rings of growing Chebyshev distance, so that keys close early.
     for (int32_t ring = 0; ring <= reach && open; ++ring)
         for (int32_t dk = -ring; dk <= ring && open; ++dk)
             for (int32_t dj = -ring; dj <= ring && open; ++dj)
@@ -222,49 +258,50 @@ void certify_brick(const LightMeshData<S>& lm, uint32_t ub, const Prim<S>& p) {
                     const uint32_t cls = lm.brick_class[nb];
                     const uint8_t* first = lm.q + size_t(lm.node_first[nb]) * L;
                     const uint64_t nmask = lm.node_mask[nb];
-                    // Class A (the first node's bytes) and class B (the rest, uniform or not).
+                    bool placed = false;  // nx, ny, nz hold this brick's slots
+                    // Class A (the first node's bytes) and class B (the rest).
                     for (int part = 0; part < 2 && open; ++part) {
                         if (part == 1 && (cls >> 31)) break;  // no class B
                         const uint32_t box = part == 0 ? (cls & 0xfffu) : ((cls >> 12) & 0xfffu);
                         auto at = [box](int t) { return int32_t((box >> (2 * t)) & 3u); };
                         const Vec3<S> c0 = lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2));
                         const Vec3<S> c1 = lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5));
-                        S lo = S(0), hi = S(0);
-                        bool ranged = false;
                         const bool uniform = part == 0 || ((cls >> 30) & 1u);
                         const uint8_t* cq =
                             part == 0 ? first : first + size_t((cls >> 24) & 63u) * L;
-                        uint32_t want = 0;  // open keys this class may strike
-                        for (uint32_t w = open; w; w &= w - 1) {
-                            const int k = __builtin_ctz(w);
-                            const Vec3<S> gap =
-                                vmax(vmax(keys[k].lo - c1, c0 - keys[k].hi), zero);
-                            if (dot(gap, gap) > R2) continue;
-                            if (uniform && same_bytes(cq, keys[k].q, L)) continue;
-                            if (!ranged) side_range(p, c0, c1, &lo, &hi), ranged = true;
-                            if (keys[k].side > 0 ? hi <= -tol : lo >= tol) continue;
-                            want |= 1u << k;
-                        }
-                        if (!want) continue;
                         const uint64_t members =
                             part == 0 ? lm.class_a[nb] : nmask & ~lm.class_a[nb];
-                        for (uint64_t bits = members; bits && (want & open); bits &= bits - 1) {
-                            const int t = __builtin_ctzll(bits);
-                            const Vec3<S> y = lm.node(4 * bi + (t & 3), 4 * bj + ((t >> 2) & 3),
-                                                      4 * bk + (t >> 4));
-                            const uint8_t* qy =
-                                first +
-                                size_t(__builtin_popcountll(nmask & ((uint64_t(1) << t) - 1))) * L;
-                            bool side_known = false;
-                            S sy = S(0);
-                            for (uint32_t w = want & open; w; w &= w - 1) {
-                                const int k = __builtin_ctz(w);
-                                if (same_bytes(qy, keys[k].q, L)) continue;
-                                const Vec3<S> gap = vmax(vmax(keys[k].lo - y, y - keys[k].hi), zero);
-                                if (dot(gap, gap) > R2) continue;
-                                if (!side_known) sy = surface_side(y), side_known = true;
-                                if (S(keys[k].side) * sy <= -tol) continue;
-                                strike(k, y);
+                        for (uint32_t w = open; w; w &= w - 1) {
+                            const int k = __builtin_ctz(w);
+                            Key& key = keys[k];
+                            const Vec3<S> gap = vmax(vmax(key.lo - c1, c0 - key.hi), zero);
+                            if (dot(gap, gap) > R2) continue;
+                            if (uniform && same_bytes(cq, key.q, L)) continue;
+                            S lo, hi;
+                            key.side_of.range(c0, c1, &lo, &hi);
+                            if (key.side > 0 ? hi <= -tol : lo >= tol) continue;
+                            if (!placed) brick_slot_positions(lm, bi, bj, bk, nx, ny, nz);
+                            placed = true;
+                            // The class's nodes within R of the key's box, not clearly on the
+                            // other side: those with other bytes strike.
+                            const Vec3<Real> klo(key.lo), khi(key.hi);
+                            const Real r2(R2), t(-tol), sgn(S(key.side));
+                            const uint64_t near_nodes = slots_passing<Real>(
+                                members, nx, ny, nz, [&](const Vec3<Real>& y) {
+                                    const Real zr = num::constant<Real>(0.0);
+                                    const Vec3<Real> yg =
+                                        vmax(vmax(klo - y, y - khi), Vec3<Real>(zr, zr, zr));
+                                    return (dot(yg, yg) <= r2) & (sgn * key.side_of(y) > t);
+                                });
+                            for (uint64_t bits = near_nodes; bits && key.live; bits &= bits - 1) {
+                                const int s = __builtin_ctzll(bits);
+                                if (!uniform) {
+                                    const uint64_t below = nmask & ((uint64_t(1) << s) - 1);
+                                    const uint8_t* qy =
+                                        first + size_t(__builtin_popcountll(below)) * L;
+                                    if (same_bytes(qy, key.q, L)) continue;
+                                }
+                                strike(k, Vec3<S>(nx[s], ny[s], nz[s]));
                             }
                         }
                     }
@@ -275,34 +312,38 @@ void certify_brick(const LightMeshData<S>& lm, uint32_t ub, const Prim<S>& p) {
     uint32_t idx = lm.node_first[ub];
     for (uint64_t bits = mask; bits; bits &= bits - 1, ++idx) {
         const uint64_t slot = bits & (~bits + 1);
-        const uint64_t bit = uint64_t(1) << (idx & 63);
-        if (cert & slot) __atomic_fetch_or(&lm.cert_bits[idx >> 6], bit, __ATOMIC_RELAXED);
-        else __atomic_fetch_and(&lm.cert_bits[idx >> 6], ~bit, __ATOMIC_RELAXED);
+        if (cert & slot)
+            atomic::fetch_or(&lm.cert_bits[idx >> 5], uint32_t(1) << (idx & 31));
     }
 }
 
-/// Whether used brick ub holds certificates for primitive own, computing them first when
-/// nobody has (false while another thread computes them, or for a primitive without sides).
-template <class S>
-bool certificates_for(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub,
-                      uint32_t own) {
-    uint32_t st = __atomic_load_n(&lm.cert_state[ub], __ATOMIC_ACQUIRE);
-    if (st == cert_empty) {
-        if (own >= (1u << 30) || !has_sides(g.prims[own])) return false;
-        if (!__atomic_compare_exchange_n(&lm.cert_state[ub], &st, (own << 2) | cert_busy, false,
-                                         __ATOMIC_ACQUIRE, __ATOMIC_RELAXED))
-            return false;
-        certify_brick(lm, ub, g.prims[own]);
-        st = (own << 2) | cert_done;
-        __atomic_store_n(&lm.cert_state[ub], st, __ATOMIC_RELEASE);
-    }
-    return st == ((own << 2) | cert_done);
+/// Whether the certificates of used brick ub are there, computing them first when nobody has
+/// (false while another thread computes them).
+template <class Real, class S>
+bool certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
+    uint32_t* word = &lm.cert_state[ub >> 4];
+    const int shift = 2 * int(ub & 15);
+    uint32_t w = atomic::load_acquire(word);
+    const uint32_t st = (w >> shift) & 3u;
+    if (st == cert_done) return true;
+    if (st == cert_busy) return false;
+    // Claim the brick: set its state to busy unless another thread did first.
+    do {
+        if (((w >> shift) & 3u) != cert_empty) return false;
+    } while (!atomic::compare_exchange_acquire(word, &w, w | (uint32_t(cert_busy) << shift)));
+    // The bits of its nodes may be left from an earlier build.
+    uint32_t idx = lm.node_first[ub];
+    for (uint64_t bits = lm.node_mask[ub]; bits; bits &= bits - 1, ++idx)
+        atomic::fetch_and(&lm.cert_bits[idx >> 5], ~(uint32_t(1) << (idx & 31)));
+    certify_brick<Real>(g, lm, ub);
+    atomic::fetch_or_release(word, uint32_t(cert_done) << shift);  // busy -> done
+    return true;
 }
 
-/// Whether stored node idx is certified (its brick's state is done, see certificates_for).
+/// Whether stored node idx is certified (its brick's certificates being ready).
 template <class S>
 inline bool node_certified(const LightMeshData<S>& lm, uint32_t idx) {
-    return (__atomic_load_n(&lm.cert_bits[idx >> 6], __ATOMIC_RELAXED) >> (idx & 63)) & 1u;
+    return (atomic::load_relaxed(&lm.cert_bits[idx >> 5]) >> (idx & 31)) & 1u;
 }
 
 }  // namespace lmm::detail

@@ -126,6 +126,7 @@ void render_rows_impl(const SceneDesc& sc, const GridData<S>& g, const LightMesh
     stats.lmm_points += cx.lmm.points;
     stats.lmm_fallbacks += cx.lmm.fallbacks;
     stats.lmm_full_points += cx.lmm.full_points;
+    stats.lmm_certified_points += cx.lmm.certified;
     stats.lmm_nodes += cx.lmm.nodes;
     stats.node_tests += cx.lmm.node_tests;
 }

@@ -1,0 +1,42 @@
+// Atomic operations on the 32-bit words of the light mesh block that rendering threads share
+// (node certificates). 32-bit words are lock-free on every target of the library (x86,
+// AArch64, ARMv7-M, RISC-V with the A extension). A single-threaded target without atomic
+// instructions (ARMv6-M) builds with LMM_NO_ATOMICS=1: plain loads and stores, and the
+// caller must then not render from more than one thread.
+#pragma once
+#include <cstdint>
+
+#ifndef LMM_NO_ATOMICS
+#define LMM_NO_ATOMICS 0
+#endif
+
+namespace lmm::detail::atomic {
+
+#if LMM_NO_ATOMICS
+inline uint32_t load_relaxed(const uint32_t* p) { return *p; }
+inline uint32_t load_acquire(const uint32_t* p) { return *p; }
+inline void fetch_or(uint32_t* p, uint32_t v) { *p |= v; }
+inline void fetch_or_release(uint32_t* p, uint32_t v) { *p |= v; }
+inline void fetch_and(uint32_t* p, uint32_t v) { *p &= v; }
+/// Replaces *p by desired if it holds *expected; else loads *p into *expected.
+inline bool compare_exchange_acquire(uint32_t* p, uint32_t* expected, uint32_t desired) {
+    if (*p != *expected) return *expected = *p, false;
+    *p = desired;
+    return true;
+}
+#else
+inline uint32_t load_relaxed(const uint32_t* p) { return __atomic_load_n(p, __ATOMIC_RELAXED); }
+inline uint32_t load_acquire(const uint32_t* p) { return __atomic_load_n(p, __ATOMIC_ACQUIRE); }
+inline void fetch_or(uint32_t* p, uint32_t v) { __atomic_fetch_or(p, v, __ATOMIC_RELAXED); }
+inline void fetch_or_release(uint32_t* p, uint32_t v) {
+    __atomic_fetch_or(p, v, __ATOMIC_RELEASE);
+}
+inline void fetch_and(uint32_t* p, uint32_t v) { __atomic_fetch_and(p, v, __ATOMIC_RELAXED); }
+/// Replaces *p by desired if it holds *expected; else loads *p into *expected.
+inline bool compare_exchange_acquire(uint32_t* p, uint32_t* expected, uint32_t desired) {
+    return __atomic_compare_exchange_n(p, expected, desired, true, __ATOMIC_ACQUIRE,
+                                       __ATOMIC_RELAXED);
+}
+#endif
+
+}  // namespace lmm::detail::atomic
