@@ -49,7 +49,7 @@ test::SceneBuilder sheet_scene(float x0, float t) {
 /// V_R at P = origin for each lane of Real (lane k seeded with pixel `seed0 + k`), averaged
 /// over the lanes; normal n.
 template <class Real>
-double visibility_at_origin(const SceneDesc& sc, const Grid& grid, uint32_t samples,
+double visibility_at_origin(const SceneDesc& /*sc*/, const Grid& grid, uint32_t samples,
                             Vec3<float> n, uint32_t seed0, uint64_t* rays) {
     using S = detail::num::Scalar<Real>;
     constexpr int L = detail::num::lanes<Real>;
