@@ -683,17 +683,19 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                               ? lm.find(at[0], at[1], at[2])
                               : -1;
         const uint8_t* bytes = f < 0 ? nullptr : known;
-        bool certified = false;
+        bool certified = false, clear = false;
         if (f >= 0 && !bytes && certifiable) {
             const int64_t ub = lm.find_brick(at[0] >> 2, at[1] >> 2, at[2] >> 2);
-            certified = certificates_ready<Real>(g, lm, uint32_t(ub)) &&
-                        node_certified(lm, uint32_t(f));
+            const int slot = ((at[2] & 3) * 4 + (at[1] & 3)) * 4 + (at[0] & 3);
+            const uint32_t st = certificates_ready<Real>(g, lm, uint32_t(ub), slot);
+            certified = st != cert_empty && node_certified(lm, uint32_t(f));
+            clear = certified && st == cert_clear;
             if (certified) bytes = lm.q + size_t(f) * lm.lights;
         }
         if (bytes) {
             for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
             nc = 1;
-            if (nn == 0 || visible(0)) {
+            if (nn == 0 || clear || visible(0)) {
                 ++cnt.points;
                 cnt.certified += certified ? 1 : 0;
                 for (uint32_t li = 0; li < lm.lights; ++li)
@@ -1099,32 +1101,47 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     const uint8_t* lane_q[L];
-    uint32_t certified = 0;
+    uint32_t certified = 0, clear = 0;  // clear: no segment test needed (cert_clear)
     // The lanes' front nodes mostly share a brick or two: look each brick up once.
     int32_t at[3] = {-1, -1, -1};
-    bool ready = false;
+    uint32_t state = cert_empty;
     uint64_t mask = 0;
     uint32_t first = 0;
     for (uint32_t b = first_ok; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
         const int32_t i = int32_t(cx[k]), j = int32_t(cy[k]), kk = int32_t(cz[k]);
+        const uint32_t slot = uint32_t((((kk & 3) * 4) + (j & 3)) * 4 + (i & 3));
         if ((i >> 2) != at[0] || (j >> 2) != at[1] || (kk >> 2) != at[2]) {
             at[0] = i >> 2, at[1] = j >> 2, at[2] = kk >> 2;
             const int64_t ub = lm.find_brick(at[0], at[1], at[2]);
-            ready = ub >= 0 && certificates_ready<Real>(g, lm, uint32_t(ub));
-            if (ready) mask = lm.node_mask[ub], first = lm.node_first[ub];
+            state = ub >= 0 ? certificates_ready<Real>(g, lm, uint32_t(ub), int(slot))
+                            : cert_empty;
+            if (state != cert_empty) mask = lm.node_mask[ub], first = lm.node_first[ub];
         }
-        if (!ready) continue;
-        const uint32_t slot = uint32_t((((kk & 3) * 4) + (j & 3)) * 4 + (i & 3));
+        if (state == cert_empty) continue;
         if (!((mask >> slot) & 1)) continue;
         const uint32_t idx =
             first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
         if (!node_certified(lm, idx)) continue;
         lane_q[k] = lm.q + size_t(idx) * lm.lights;
         certified |= 1u << k;
+        if (state == cert_clear) clear |= 1u << k;
     }
     if (!certified)
         return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
+    auto settle = [&](uint32_t lanes_settled) {
+        for (uint32_t b = lanes_settled; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            for (uint32_t li = 0; li < lm.lights; ++li)
+                vbar[li][k] = byte_visibility<S>(lane_q[k][li]);
+            ++cnt.points;
+            ++cnt.certified;
+        }
+    };
+    if (clear == group) {  // every lane settled, no segment to test
+        settle(clear);
+        return clear;
+    }
     alignas(64) S px[L], py[L], pz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
     const int k0 = __builtin_ctz(group);
@@ -1138,17 +1155,12 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     near.common = nullptr;
     if (near.count < 0) return 0;
     uint32_t settled = certified;
-    if (near.count > 0) {
-        settled = front_segments_clear(g, lm, near, P, ng, cx, cy, cz, certified);
-        cnt.node_tests += uint64_t(__builtin_popcount(certified));
+    const uint32_t to_test = certified & ~clear;
+    if (near.count > 0 && to_test) {
+        settled = clear | front_segments_clear(g, lm, near, P, ng, cx, cy, cz, to_test);
+        cnt.node_tests += uint64_t(__builtin_popcount(to_test));
     }
-    for (uint32_t b = settled; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        for (uint32_t li = 0; li < lm.lights; ++li)
-            vbar[li][k] = byte_visibility<S>(lane_q[k][li]);
-        ++cnt.points;
-        ++cnt.certified;
-    }
+    settle(settled);
     const uint32_t rest = group & ~settled;
     if (!rest) return settled;
     // The group's near list serves the rest (a superset of theirs).

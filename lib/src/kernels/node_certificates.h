@@ -155,8 +155,13 @@ inline uint64_t slots_passing(uint64_t want, const S* xs, const S* ys, const S* 
 }
 
 /// Computes the certificates of used brick ub (its bits in cert_bits; see the top of file).
+/// Returns whether no other primitive can block a segment from a point to a certified node of
+/// the brick (cert_clear). When that holds for the key of the node asking (asking_slot) but
+/// not for some other key, the other key's certificates are dropped so that the brick is
+/// clear: the asking node's side is the side the brick's nodes are asked from.
 template <class Real, class S>
-void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
+bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub,
+                   int asking_slot) {
     constexpr int max_keys = 4;
     const S tol = certificate_tolerance(lm);
     const S R = S(2) * lm.r + tol, R2 = R * R, near_r = lm.r + tol;
@@ -171,7 +176,7 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
     const Vec3<S> box0(xs[0], ys[0], zs[0]), box1(xs[63], ys[63], zs[63]);
     uint32_t ids[max_near];
     const int count = near_primitives(g, box0, box1, near_r, ~0u, true, ids);
-    if (count <= 0) return;
+    if (count <= 0) return false;
     uint64_t once = 0, twice = 0, slot_of[max_near];
     for (int i = 0; i < count; ++i) {
         const Prim<S>& p = g.prims[ids[i]];
@@ -308,6 +313,38 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                 }
     uint64_t cert = 0;  // slots of certified nodes
     for (int k = 0; k < nkeys; ++k) cert |= keys[k].live;
+    // Clear: a segment from a point P to a certified node x stays on P's side of its primitive
+    // and within r + spawn offset of P, so within 2r + spawn offset of x; every other primitive
+    // that near lies clearly on the other side of the primitive of each key with certified nodes.
+    bool clear = cert != 0;
+    if (clear) {
+        uint32_t far_ids[max_near];
+        const int far = near_primitives(g, box0, box1, S(2) * lm.r + S(3) * g.spawn_offset + tol,
+                                        ~0u, true, far_ids);
+        uint32_t key_clear = 0;
+        for (int k = 0; far >= 0 && k < nkeys; ++k) {
+            bool ok = keys[k].live != 0;
+            for (int i = 0; ok && i < far; ++i) {
+                const Prim<S>& q = g.prims[far_ids[i]];
+                if (&q == keys[k].side_of.p) continue;
+                S lo, hi;
+                keys[k].side_of.range(q.lo, q.hi, &lo, &hi);
+                ok = keys[k].side > 0 ? hi <= -tol : lo >= tol;
+            }
+            if (ok) key_clear |= 1u << k;
+        }
+        int asking = -1;
+        for (int k = 0; k < nkeys; ++k)
+            if (asking_slot >= 0 && ((keys[k].live >> asking_slot) & 1)) asking = k;
+        if (asking >= 0 && ((key_clear >> asking) & 1)) {
+            cert = 0;
+            for (int k = 0; k < nkeys; ++k)
+                if ((key_clear >> k) & 1) cert |= keys[k].live;
+        } else {
+            for (int k = 0; clear && k < nkeys; ++k)
+                clear = !keys[k].live || ((key_clear >> k) & 1);
+        }
+    }
     // Slot bits to node bits (node index order).
     uint32_t idx = lm.node_first[ub];
     for (uint64_t bits = mask; bits; bits &= bits - 1, ++idx) {
@@ -315,29 +352,33 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
         if (cert & slot)
             atomic::fetch_or(&lm.cert_bits[idx >> 5], uint32_t(1) << (idx & 31));
     }
+    return clear;
 }
 
-/// Whether the certificates of used brick ub are there, computing them first when nobody has
-/// (false while another thread computes them).
+/// The state of used brick ub's certificates once they are there (cert_done or cert_clear),
+/// computing them first when nobody has (for the node in asking_slot); cert_empty while
+/// another thread computes them.
 template <class Real, class S>
-bool certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
+uint32_t certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub,
+                            int asking_slot) {
     uint32_t* word = &lm.cert_state[ub >> 4];
     const int shift = 2 * int(ub & 15);
     uint32_t w = atomic::load_acquire(word);
     const uint32_t st = (w >> shift) & 3u;
-    if (st == cert_done) return true;
-    if (st == cert_busy) return false;
+    if (st == cert_done || st == cert_clear) return st;
+    if (st == cert_busy) return cert_empty;
     // Claim the brick: set its state to busy unless another thread did first.
     do {
-        if (((w >> shift) & 3u) != cert_empty) return false;
+        if (((w >> shift) & 3u) != cert_empty) return cert_empty;
     } while (!atomic::compare_exchange_acquire(word, &w, w | (uint32_t(cert_busy) << shift)));
     // The bits of its nodes may be left from an earlier build.
     uint32_t idx = lm.node_first[ub];
     for (uint64_t bits = lm.node_mask[ub]; bits; bits &= bits - 1, ++idx)
         atomic::fetch_and(&lm.cert_bits[idx >> 5], ~(uint32_t(1) << (idx & 31)));
-    certify_brick<Real>(g, lm, ub);
-    atomic::fetch_or_release(word, uint32_t(cert_done) << shift);  // busy -> done
-    return true;
+    const uint32_t done =
+        certify_brick<Real>(g, lm, ub, asking_slot) ? cert_clear : cert_done;
+    atomic::fetch_xor_release(word, (done ^ cert_busy) << shift);  // busy -> done
+    return done;
 }
 
 /// Whether stored node idx is certified (its brick's certificates being ready).

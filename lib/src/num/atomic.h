@@ -18,6 +18,7 @@ inline uint32_t load_acquire(const uint32_t* p) { return *p; }
 inline void fetch_or(uint32_t* p, uint32_t v) { *p |= v; }
 inline void fetch_or_release(uint32_t* p, uint32_t v) { *p |= v; }
 inline void fetch_and(uint32_t* p, uint32_t v) { *p &= v; }
+inline void fetch_xor_release(uint32_t* p, uint32_t v) { *p ^= v; }
 /// Replaces *p by desired if it holds *expected; else loads *p into *expected.
 inline bool compare_exchange_acquire(uint32_t* p, uint32_t* expected, uint32_t desired) {
     if (*p != *expected) return *expected = *p, false;
@@ -32,6 +33,9 @@ inline void fetch_or_release(uint32_t* p, uint32_t v) {
     __atomic_fetch_or(p, v, __ATOMIC_RELEASE);
 }
 inline void fetch_and(uint32_t* p, uint32_t v) { __atomic_fetch_and(p, v, __ATOMIC_RELAXED); }
+inline void fetch_xor_release(uint32_t* p, uint32_t v) {
+    __atomic_fetch_xor(p, v, __ATOMIC_RELEASE);
+}
 /// Replaces *p by desired if it holds *expected; else loads *p into *expected.
 inline bool compare_exchange_acquire(uint32_t* p, uint32_t* expected, uint32_t desired) {
     return __atomic_compare_exchange_n(p, expected, desired, true, __ATOMIC_ACQUIRE,
