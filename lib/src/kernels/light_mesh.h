@@ -537,7 +537,7 @@ struct GroupNodes {
     int count = -1;  // -1: none (too many, or not formed)
     alignas(64) S x[max + 64], y[max + 64], z[max + 64], i[max + 64], j[max + 64],
         k[max + 64];
-    const uint8_t* q[max];
+    const uint8_t* q[max + 64];  // padded like the coordinates: packets read whole
 };
 
 /// Fills `out` for points box [plo, phi] (front plane n.x > dmin when n is given); count -1
@@ -720,15 +720,15 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                              (gj <= Real(S(hi[1]))) & (gk >= Real(S(lo[2]))) &
                              (gk <= Real(S(hi[2])));
         if (inside_only) ok = ok & inside_solid(g.prims[own], x);
-        uint32_t pass = num::bits(ok);
+        const uint32_t pass = num::bits(ok);
         if (!pass) continue;
-        count += __builtin_popcount(pass);
-        for (; pass; pass &= pass - 1) {
-            const int lane = base + __builtin_ctz(pass);
-            xs[nc] = group->x[lane], ys[nc] = group->y[lane], zs[nc] = group->z[lane];
-            qp[nc++] = group->q[lane];
-            if (uniform) uniform = common.take(group->q[lane]);
-        }
+        const int got = num::compress_append<L>(group->x + base, pass, xs + nc);
+        num::compress_append<L>(group->y + base, pass, ys + nc);
+        num::compress_append<L>(group->z + base, pass, zs + nc);
+        num::compress_append<L>(group->q + base, pass, qp + nc);
+        for (int c = nc; uniform && c < nc + got; ++c) uniform = common.take(qp[c]);
+        nc += got;
+        count += got;
         if (known) {
             if (nn == 0) return settle_known();
             for (; nc - tested >= L; tested += L)

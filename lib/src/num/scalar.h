@@ -2,6 +2,9 @@
 #pragma once
 #include <cmath>
 #include <type_traits>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "num/traits.h"
 
@@ -68,6 +71,28 @@ inline S lane(S x, int) {
 template <class S>
 inline void store(S x, S* out) {
     *out = x;
+}
+
+/// Appends src[k] for the set bits k of `bits` (k < L) to dst, in order; returns how many.
+/// A packet's passing lanes gathered into a list: one compress store per array on AVX-512.
+template <int L, class T>
+inline int compress_append(const T* src, uint32_t bits, T* dst) {
+#if defined(__AVX512F__)
+    if constexpr (L == 16 && sizeof(T) == 4 && std::is_trivially_copyable<T>::value) {
+        __m512i v = _mm512_loadu_si512(src);
+        _mm512_mask_compressstoreu_epi32(dst, __mmask16(bits), v);
+        return __builtin_popcount(bits);
+    } else if constexpr (L == 16 && sizeof(T) == 8 && std::is_trivially_copyable<T>::value) {
+        const __m512i lo = _mm512_loadu_si512(src), hi = _mm512_loadu_si512(src + 8);
+        const int nlo = __builtin_popcount(bits & 0xffu);
+        _mm512_mask_compressstoreu_epi64(dst, __mmask8(bits & 0xffu), lo);
+        _mm512_mask_compressstoreu_epi64(dst + nlo, __mmask8(bits >> 8), hi);
+        return nlo + __builtin_popcount(bits >> 8);
+    }
+#endif
+    int n = 0;
+    for (; bits; bits &= bits - 1) dst[n++] = src[__builtin_ctz(bits)];
+    return n;
 }
 
 }  // namespace lmm::detail::num
