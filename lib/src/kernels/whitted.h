@@ -223,13 +223,11 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             int lane_group[L];
             int groups = 0;
             for (int k = 0; k < L; ++k) lane_group[k] = -1;
+            const Real prim_v = num::load<Real>(prim_id), outside_v = num::load<Real>(outside);
             for (uint32_t todo = cx.params.lmm_shortcuts && L > 1 ? need : 0; todo;) {
                 const int k0 = __builtin_ctz(todo);
-                uint32_t group = 0;
-                for (uint32_t b = todo; b; b &= b - 1) {
-                    const int k = __builtin_ctz(b);
-                    if (prim_id[k] == prim_id[k0] && outside[k] == outside[k0]) group |= 1u << k;
-                }
+                const uint32_t group = todo & num::bits((prim_v == Real(prim_id[k0])) &
+                                                        (outside_v == Real(outside[k0])));
                 todo &= ~group;
                 if (__builtin_popcount(group) < 2) continue;
                 const uint32_t settled =
