@@ -154,6 +154,24 @@ inline uint64_t slots_passing(uint64_t want, const S* xs, const S* ys, const S* 
     return out & want;
 }
 
+/// Sets (or clears) the certificate bits of the nodes of used brick ub whose slots are in
+/// `slots` (all of them when clearing), a word at a time: the brick's nodes have consecutive
+/// indices, and other bricks' nodes may share the first and last word.
+template <class S>
+void set_node_bits(const LightMeshData<S>& lm, uint32_t ub, uint64_t slots, bool set) {
+    uint32_t idx = lm.node_first[ub], word = idx >> 5, acc = 0;
+    auto flush = [&]() {
+        if (!acc) return;
+        if (set) atomic::fetch_or(&lm.cert_bits[word], acc);
+        else atomic::fetch_and(&lm.cert_bits[word], ~acc);
+    };
+    for (uint64_t bits = lm.node_mask[ub]; bits; bits &= bits - 1, ++idx) {
+        if ((idx >> 5) != word) flush(), word = idx >> 5, acc = 0;
+        if (!set || (slots & bits & (~bits + 1))) acc |= uint32_t(1) << (idx & 31);
+    }
+    flush();
+}
+
 /// Computes the certificates of used brick ub (its bits in cert_bits; see the top of file).
 /// Returns whether no other primitive can block a segment from a point to a certified node of
 /// the brick (cert_clear). When that holds for the key of the node asking (asking_slot) but
@@ -345,13 +363,8 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                 clear = !keys[k].live || ((key_clear >> k) & 1);
         }
     }
-    // Slot bits to node bits (node index order).
-    uint32_t idx = lm.node_first[ub];
-    for (uint64_t bits = mask; bits; bits &= bits - 1, ++idx) {
-        const uint64_t slot = bits & (~bits + 1);
-        if (cert & slot)
-            atomic::fetch_or(&lm.cert_bits[idx >> 5], uint32_t(1) << (idx & 31));
-    }
+    // Slot bits to node bits (node index order), one atomic or per word.
+    set_node_bits(lm, ub, cert, true);
     return clear;
 }
 
@@ -372,9 +385,7 @@ uint32_t certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, ui
         if (((w >> shift) & 3u) != cert_empty) return cert_empty;
     } while (!atomic::compare_exchange_acquire(word, &w, w | (uint32_t(cert_busy) << shift)));
     // The bits of its nodes may be left from an earlier build.
-    uint32_t idx = lm.node_first[ub];
-    for (uint64_t bits = lm.node_mask[ub]; bits; bits &= bits - 1, ++idx)
-        atomic::fetch_and(&lm.cert_bits[idx >> 5], ~(uint32_t(1) << (idx & 31)));
+    set_node_bits(lm, ub, 0, false);
     const uint32_t done =
         certify_brick<Real>(g, lm, ub, asking_slot) ? cert_clear : cert_done;
     atomic::fetch_xor_release(word, (done ^ cert_busy) << shift);  // busy -> done
