@@ -310,5 +310,45 @@ TEST(NodeCertificates, RecomputingForgetsThem) {
     }
 }
 
+// The shortcuts (certificates among them) are exact with several lights too, where a node's
+// bytes must agree for every light: fig1 with its light replaced by 3, 4 and 6 lights around it
+// (the 4-light case packs bytes differently from the others in the kernels' sums), both paths,
+// the pictures with and without shortcuts bit for bit.
+TEST(NodeCertificates, ShortcutsChangeNoBitWithSeveralLights) {
+    nff::NffScene base;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &base));
+    base.camera.width = 160, base.camera.height = 120;
+    const PointLight l = base.lights.at(0);
+    for (int n : {3, 4, 6}) {
+        nff::NffScene sc = base;
+        sc.lights.clear();
+        for (int i = 0; i < n; ++i) {
+            const double a = 6.283185307179586 * i / n;
+            PointLight q = l;
+            q.position.x = l.position.x + float(3 * std::cos(a));
+            q.position.z = l.position.z + float(3 * std::sin(a));
+            q.intensity = {l.intensity.x / float(n), l.intensity.y / float(n),
+                           l.intensity.z / float(n)};
+            sc.lights.push_back(q);
+        }
+        for (Path path : {Path::simd, Path::reference}) {
+            host::Frame with, without;
+            host::Prepared p1, p2;
+            std::string err;
+            host::JobOptions o = lmm_job(path);
+            ASSERT_TRUE(host::run(sc.desc(), o, &p1, &with, &err)) << err;
+            o.lmm_shortcuts = false;
+            ASSERT_TRUE(host::run(sc.desc(), o, &p2, &without, &err)) << err;
+            ASSERT_EQ(with.rgb.size(), without.rgb.size());
+            size_t differ = 0;
+            for (size_t k = 0; k < with.rgb.size(); ++k)
+                differ += std::memcmp(&with.rgb[k], &without.rgb[k], sizeof(float)) != 0;
+            EXPECT_EQ(differ, 0u)
+                << n << " lights, " << (path == Path::simd ? "simd" : "reference");
+            EXPECT_GT(with.stats.lmm_certified_points, 0u) << n << " lights";
+        }
+    }
+}
+
 }  // namespace
 }  // namespace lmm
