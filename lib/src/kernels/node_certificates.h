@@ -12,11 +12,13 @@
 // one visible node settles P, without the walk over the bricks around it.
 //
 // Certificates are filled lazily, a brick at a time, by the render thread that first asks
-// for a node of the brick: a 2-bit state per brick (empty, busy, done; atomic, 32 bricks to a
-// word) and a bit per stored node, in the light mesh block (LightMeshData). They read the
-// bytes of the bricks around, so light_mesh_compute empties the states of the bricks it
-// computes, and a render needs every brick computed (as it does anyway). A thread that finds
-// a brick busy does without.
+// for a node of the brick: a 2-bit state per brick (empty, busy, done, clear; atomic, 16
+// bricks to a 32-bit word) and a bit per stored node, in the light mesh block (LightMeshData).
+// Clear means that no other primitive can block a segment from a point to a certified node of
+// the brick, so the point needs no segment test. Certificates read the bytes of the bricks
+// around, so light_mesh_compute empties the states of the bricks it computes, and a render
+// needs every brick computed (as it does anyway). A thread that finds a brick busy does
+// without.
 #pragma once
 #include <algorithm>
 #include <cmath>
