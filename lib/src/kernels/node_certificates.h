@@ -130,30 +130,11 @@ inline int32_t certificate_reach(const LightMeshData<S>& lm) {
     return (3 + int32_t(std::floor(R / lm.h))) / 4;
 }
 
-/// Positions of the 64 node slots of brick (bi, bj, bk), slot order, into xs, ys, zs.
+/// Position of node slot s (node bit order) of brick (bi, bj, bk).
 template <class S>
-inline void brick_slot_positions(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
-                                 S* xs, S* ys, S* zs) {
-    for (int s = 0; s < 64; ++s) {
-        const Vec3<S> x = lm.node(4 * bi + (s & 3), 4 * bj + ((s >> 2) & 3), 4 * bk + (s >> 4));
-        xs[s] = x.x, ys[s] = x.y, zs[s] = x.z;
-    }
-}
-
-/// Slots of `want` whose position (xs, ys, zs) passes test(x) (a packet test), as a mask.
-template <class Real, class S, class Test>
-inline uint64_t slots_passing(uint64_t want, const S* xs, const S* ys, const S* zs,
-                              Test&& test) {
-    constexpr int L = num::lanes<Real>;
-    constexpr uint64_t lane_bits = L >= 64 ? ~uint64_t(0) : ((uint64_t(1) << L) - 1);
-    uint64_t out = 0;
-    for (int base = 0; base < 64; base += L) {
-        if (!((want >> base) & lane_bits)) continue;
-        const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
-                           num::load<Real>(zs + base));
-        out |= uint64_t(num::bits(test(x))) << base;
-    }
-    return out & want;
+inline Vec3<S> slot_position(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
+                             int s) {
+    return lm.node(4 * bi + (s & 3), 4 * bj + ((s >> 2) & 3), 4 * bk + (s >> 4));
 }
 
 /// Sets (or clears) the certificate bits of the nodes of used brick ub whose slots are in
@@ -188,12 +169,16 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
     const uint32_t L = lm.lights;
     int32_t bc[3];
     lm.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
-    alignas(64) S xs[64], ys[64], zs[64];
-    brick_slot_positions(lm, bc[0], bc[1], bc[2], xs, ys, zs);
+    // Slots of `want` in brick (bi, bj, bk) whose positions pass a packet test.
+    auto passing = [&lm](int32_t bi, int32_t bj, int32_t bk, uint64_t want, auto&& test) {
+        return brick_pass_bits<Real>(lm, bi, bj, bk, want, test,
+                                     [](const Vec3<Real>&, int, uint32_t) {});
+    };
     const uint64_t mask = lm.node_mask[ub];
     const Vec3<S> zero(S(0), S(0), S(0));
     // The primitives near the brick, then the slots with exactly one of them within r.
-    const Vec3<S> box0(xs[0], ys[0], zs[0]), box1(xs[63], ys[63], zs[63]);
+    const Vec3<S> box0 = slot_position(lm, bc[0], bc[1], bc[2], 0);
+    const Vec3<S> box1 = slot_position(lm, bc[0], bc[1], bc[2], 63);
     uint32_t ids[max_near];
     const int count = near_primitives(g, box0, box1, near_r, ~0u, true, ids);
     if (count <= 0) return false;
@@ -201,7 +186,7 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
     for (int i = 0; i < count; ++i) {
         const Prim<S>& p = g.prims[ids[i]];
         const Real r2(near_r * near_r), lim(near_r + p.b.x);
-        slot_of[i] = slots_passing<Real>(mask, xs, ys, zs, [&](const Vec3<Real>& x) {
+        slot_of[i] = passing(bc[0], bc[1], bc[2], mask, [&](const Vec3<Real>& x) {
             const Real zr = num::constant<Real>(0.0);
             const Vec3<Real> gap =
                 vmax(vmax(Vec3<Real>(p.lo) - x, x - Vec3<Real>(p.hi)), Vec3<Real>(zr, zr, zr));
@@ -228,10 +213,12 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
         const uint64_t own = slot_of[i] & single;
         if (!own || !has_sides(g.prims[ids[i]])) continue;
         const SurfaceSide<S> side_of(g.prims[ids[i]]);
-        const uint64_t pos = slots_passing<Real>(
-            own, xs, ys, zs, [&](const Vec3<Real>& x) { return side_of(x) > Real(tol); });
-        const uint64_t neg = slots_passing<Real>(
-            own, xs, ys, zs, [&](const Vec3<Real>& x) { return side_of(x) < Real(-tol); });
+        const uint64_t pos = passing(bc[0], bc[1], bc[2], own, [&](const Vec3<Real>& x) {
+            return side_of(x) > Real(tol);
+        });
+        const uint64_t neg = passing(bc[0], bc[1], bc[2], own, [&](const Vec3<Real>& x) {
+            return side_of(x) < Real(-tol);
+        });
         for (uint64_t bits = pos | neg; bits; bits &= bits - 1) {
             const int s = __builtin_ctzll(bits);
             const int side = ((pos >> s) & 1) ? 1 : -1;
@@ -241,7 +228,7 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
             while (k < nkeys && !(keys[k].side_of.p == side_of.p && keys[k].side == side &&
                                   same_bytes(keys[k].q, qx, L)))
                 ++k;
-            const Vec3<S> x(xs[s], ys[s], zs[s]);
+            const Vec3<S> x = slot_position(lm, bc[0], bc[1], bc[2], s);
             if (k == nkeys) {
                 if (nkeys == max_keys) continue;
                 keys[k].side_of = side_of, keys[k].side = side, keys[k].q = qx;
@@ -258,13 +245,12 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
         Key& key = keys[k];
         const Vec3<Real> yv(y);
         const Real r2(R2);
-        key.live &= ~slots_passing<Real>(key.live, xs, ys, zs, [&](const Vec3<Real>& x) {
+        key.live &= ~passing(bc[0], bc[1], bc[2], key.live, [&](const Vec3<Real>& x) {
             const Vec3<Real> dv = x - yv;
             return dot(dv, dv) <= r2;
         });
         if (!key.live) open &= ~(1u << k);
     };
-    alignas(64) S nx[64], ny[64], nz[64];
     const int32_t reach = certificate_reach(lm);
     // Neighbour bricks by rings of growing Chebyshev distance, so that keys close early.
     for (int32_t ring = 0; ring <= reach && open; ++ring)
@@ -283,7 +269,6 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                     const uint32_t cls = lm.brick_class[nb];
                     const uint8_t* first = lm.q + size_t(lm.node_first[nb]) * L;
                     const uint64_t nmask = lm.node_mask[nb];
-                    bool placed = false;  // nx, ny, nz hold this brick's slots
                     // Class A (the first node's bytes) and class B (the rest).
                     for (int part = 0; part < 2 && open; ++part) {
                         if (part == 1 && (cls >> 31)) break;  // no class B
@@ -305,14 +290,12 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                             S lo, hi;
                             key.side_of.range(c0, c1, &lo, &hi);
                             if (key.side > 0 ? hi <= -tol : lo >= tol) continue;
-                            if (!placed) brick_slot_positions(lm, bi, bj, bk, nx, ny, nz);
-                            placed = true;
                             // The class's nodes within R of the key's box, not clearly on the
                             // other side: those with other bytes strike.
                             const Vec3<Real> klo(key.lo), khi(key.hi);
                             const Real r2(R2), t(-tol), sgn(S(key.side));
-                            const uint64_t near_nodes = slots_passing<Real>(
-                                members, nx, ny, nz, [&](const Vec3<Real>& y) {
+                            const uint64_t near_nodes = passing(
+                                bi, bj, bk, members, [&](const Vec3<Real>& y) {
                                     const Real zr = num::constant<Real>(0.0);
                                     const Vec3<Real> yg =
                                         vmax(vmax(klo - y, y - khi), Vec3<Real>(zr, zr, zr));
@@ -326,7 +309,7 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                                         first + size_t(__builtin_popcountll(below)) * L;
                                     if (same_bytes(qy, key.q, L)) continue;
                                 }
-                                strike(k, Vec3<S>(nx[s], ny[s], nz[s]));
+                                strike(k, slot_position(lm, bi, bj, bk, s));
                             }
                         }
                     }
