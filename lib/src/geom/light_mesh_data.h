@@ -64,11 +64,13 @@ struct LightMeshData {
         return int64_t(brick_rank[b >> 6]) + __builtin_popcountll(word & (bit - 1));
     }
 
-    /// Index of the stored node (i, j, k), or -1. Inputs are within dims.
-    int64_t find(int32_t i, int32_t j, int32_t k) const {
+    /// Index of the stored node (i, j, k), or -1; its used brick into *brick when given.
+    /// Inputs are within dims.
+    int64_t find(int32_t i, int32_t j, int32_t k, uint32_t* brick = nullptr) const {
         const int64_t found = find_brick(i >> 2, j >> 2, k >> 2);
         if (found < 0) return -1;
         const uint32_t ub = uint32_t(found);
+        if (brick) *brick = ub;
         const uint32_t nb = uint32_t((((k & 3) * 4) + (j & 3)) * 4 + (i & 3));
         const uint64_t m = node_mask[ub];
         const uint64_t nbit = uint64_t(1) << nb;

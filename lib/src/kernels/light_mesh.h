@@ -602,6 +602,38 @@ void group_nodes(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& 
     out.count = c;
 }
 
+/// The front node of each lane: the node nearest P + n r / 2 (lattice indices to cx, cy, cz),
+/// the likeliest in D(P), tested by steps 1-2, the lane's candidate box and `inside_of`.
+/// Returns the lanes of `lanes` where it passes; whether it is stored is the caller's to look
+/// up. The group probe asks it for a packet of points, lmm_visibility for one point.
+template <class Real, class S>
+uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, const Vec3<Real>& n,
+                           const num::Mask<Real>& lanes, const Prim<S>* inside_of, S* cx, S* cy,
+                           S* cz) {
+    const Real zero = num::constant<Real>(0.0);
+    const Vec3<Real> org(lm.origin);
+    const Real h(lm.h), half(S(0.5));
+    const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
+    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
+                        num::floor(c.z / h + half));
+    const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
+    const Vec3<Real> dx = x - P;
+    num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
+    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
+    for (int a = 0; a < 3; ++a) {
+        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
+        const Real oa(lm.origin[a]);
+        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
+        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
+                                   Real(S(lm.dims[a] - 1)));
+        ok = ok & (ia >= lo_a) & (ia <= hi_a);
+    }
+    if (inside_of) ok = ok & inside_solid(*inside_of, x);
+    num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
+    return num::bits(ok);
+}
+
 /// D(P) for point P with shading normal n (facing the ray) and geometric normal ng (same
 /// side). Returns m, 0 for the fallback; fills vbar[light]. With shortcuts a uniform point
 /// returns m = 1 after its first visible node.
@@ -671,23 +703,19 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     // candidate (the group probe) or it is certified (node_certificates.h), it settles P.
     const bool certifiable = shortcuts && own_mode != own_tested && has_sides(g.prims[own]);
     if ((known && nn != 0) || certifiable) {
-        const Vec3<S> c = P + n * (S(0.5) * lm.r) - lm.origin;
-        const int32_t at[3] = {int32_t(std::floor(c.x / lm.h + S(0.5))),
-                               int32_t(std::floor(c.y / lm.h + S(0.5))),
-                               int32_t(std::floor(c.z / lm.h + S(0.5)))};
-        bool in_box = true;
-        for (int a = 0; a < 3; ++a) in_box = in_box && at[a] >= lo[a] && at[a] <= hi[a];
-        const Vec3<S> x = lm.node(at[0], at[1], at[2]), dx = x - P;
-        const int64_t f = in_box && dot(dx, dx) <= lm.r2 && dot(dx, n) > lm.eps &&
-                                  (!inside_only || inside_solid(g.prims[own], x))
-                              ? lm.find(at[0], at[1], at[2])
-                              : -1;
+        alignas(64) S fx[L], fy[L], fz[L];
+        const bool passes =
+            front_node_packet(lm, Pv, nv, num::Mask<Real>(ids == num::constant<Real>(0.0)),
+                              inside_only ? &g.prims[own] : nullptr, fx, fy, fz) & 1u;
+        const int32_t at[3] = {int32_t(fx[0]), int32_t(fy[0]), int32_t(fz[0])};
+        const Vec3<S> x = lm.node(at[0], at[1], at[2]);
+        uint32_t ub = 0;
+        const int64_t f = passes ? lm.find(at[0], at[1], at[2], &ub) : -1;
         const uint8_t* bytes = f < 0 ? nullptr : known;
         bool certified = false, clear = false;
         if (f >= 0 && !bytes && certifiable) {
-            const int64_t ub = lm.find_brick(at[0] >> 2, at[1] >> 2, at[2] >> 2);
             const int slot = ((at[2] & 3) * 4 + (at[1] & 3)) * 4 + (at[0] & 3);
-            const uint32_t st = certificates_ready<Real>(g, lm, uint32_t(ub), slot);
+            const uint32_t st = certificates_ready<Real>(g, lm, ub, slot);
             certified = st != cert_empty && node_certified(lm, uint32_t(f));
             clear = certified && st == cert_clear;
             if (certified) bytes = lm.q + size_t(f) * lm.lights;
@@ -917,38 +945,6 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 }
             }
     return common.ref;
-}
-
-/// front_node_near's first try for every lane at once: the node nearest P + n r / 2 (lattice
-/// indices to cx, cy, cz), tested as in lmm_visibility (steps 1-2, inside the lane's candidate
-/// box and `inside_of`). Returns the lanes of `lanes` where it passes; whether it is stored
-/// is the caller's to look up.
-template <class Real, class S>
-uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, const Vec3<Real>& n,
-                           const num::Mask<Real>& lanes, const Prim<S>* inside_of, S* cx, S* cy,
-                           S* cz) {
-    const Real zero = num::constant<Real>(0.0);
-    const Vec3<Real> org(lm.origin);
-    const Real h(lm.h), half(S(0.5));
-    const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
-    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
-                        num::floor(c.z / h + half));
-    const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
-    const Vec3<Real> dx = x - P;
-    num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
-    for (int a = 0; a < 3; ++a) {
-        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
-        const Real oa(lm.origin[a]);
-        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
-        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
-                                   Real(S(lm.dims[a] - 1)));
-        ok = ok & (ia >= lo_a) & (ia <= hi_a);
-    }
-    if (inside_of) ok = ok & inside_solid(*inside_of, x);
-    num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
-    return num::bits(ok);
 }
 
 /// Lanes of `lanes` whose segment from the offset origin P + ng spawn_offset (as
