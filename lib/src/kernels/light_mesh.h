@@ -703,11 +703,12 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     // candidate (the group probe) or it is certified (node_certificates.h), it settles P.
     const bool certifiable = shortcuts && own_mode != own_tested && has_sides(g.prims[own]);
     if ((known && nn != 0) || certifiable) {
-        alignas(64) S fx[L], fy[L], fz[L];
-        const bool passes =
-            front_node_packet(lm, Pv, nv, num::Mask<Real>(ids == num::constant<Real>(0.0)),
-                              inside_only ? &g.prims[own] : nullptr, fx, fy, fz) & 1u;
-        const int32_t at[3] = {int32_t(fx[0]), int32_t(fy[0]), int32_t(fz[0])};
+        // The front node, by front_node_packet on numbers (a packet of one).
+        S fx, fy, fz;
+        const bool passes = front_node_packet<S, S>(lm, P, n, true,
+                                                    inside_only ? &g.prims[own] : nullptr, &fx,
+                                                    &fy, &fz) != 0;
+        const int32_t at[3] = {int32_t(fx), int32_t(fy), int32_t(fz)};
         const Vec3<S> x = lm.node(at[0], at[1], at[2]);
         uint32_t ub = 0;
         const int64_t f = passes ? lm.find(at[0], at[1], at[2], &ub) : -1;
