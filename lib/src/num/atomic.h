@@ -16,7 +16,6 @@ namespace lmm::detail::atomic {
 inline uint32_t load_relaxed(const uint32_t* p) { return *p; }
 inline uint32_t load_acquire(const uint32_t* p) { return *p; }
 inline void fetch_or(uint32_t* p, uint32_t v) { *p |= v; }
-inline void fetch_or_release(uint32_t* p, uint32_t v) { *p |= v; }
 inline void fetch_and(uint32_t* p, uint32_t v) { *p &= v; }
 inline void fetch_xor_release(uint32_t* p, uint32_t v) { *p ^= v; }
 /// Replaces *p by desired if it holds *expected; else loads *p into *expected.
@@ -29,9 +28,6 @@ inline bool compare_exchange_acquire(uint32_t* p, uint32_t* expected, uint32_t d
 inline uint32_t load_relaxed(const uint32_t* p) { return __atomic_load_n(p, __ATOMIC_RELAXED); }
 inline uint32_t load_acquire(const uint32_t* p) { return __atomic_load_n(p, __ATOMIC_ACQUIRE); }
 inline void fetch_or(uint32_t* p, uint32_t v) { __atomic_fetch_or(p, v, __ATOMIC_RELAXED); }
-inline void fetch_or_release(uint32_t* p, uint32_t v) {
-    __atomic_fetch_or(p, v, __ATOMIC_RELEASE);
-}
 inline void fetch_and(uint32_t* p, uint32_t v) { __atomic_fetch_and(p, v, __ATOMIC_RELAXED); }
 inline void fetch_xor_release(uint32_t* p, uint32_t v) {
     __atomic_fetch_xor(p, v, __ATOMIC_RELEASE);
