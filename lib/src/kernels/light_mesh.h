@@ -644,7 +644,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
                    const GroupNodes<S>* group = nullptr) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
-    const uint8_t* qp[max_candidates];
+    const uint8_t* qp[max_candidates + L];
     int32_t lo[3], hi[3];
     candidate_box(lm, P, P, lo, hi);
     NearList local;
