@@ -612,14 +612,16 @@ uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, cons
                            S* cz) {
     const Real zero = num::constant<Real>(0.0);
     const Vec3<Real> org(lm.origin);
-    const Real h(lm.h), half(S(0.5));
+    const Real h(lm.h), half(S(0.5)), inv_h(lm.inv_h);
+    // Any node serves as the front node (the tests below decide whether it may be used), so
+    // the nearest one by the reciprocal step is good enough.
     const Vec3<Real> c = P + n * Real(S(0.5) * lm.r) - org;
-    const Vec3<Real> ci(num::floor(c.x / h + half), num::floor(c.y / h + half),
-                        num::floor(c.z / h + half));
+    const Vec3<Real> ci(num::floor(c.x * inv_h + half), num::floor(c.y * inv_h + half),
+                        num::floor(c.z * inv_h + half));
     const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
     const Vec3<Real> dx = x - P;
     num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-    const Real r(lm.r), inv_h(lm.inv_h), slack(S(1.0 / 4096));
+    const Real r(lm.r), slack(S(1.0 / 4096));
     for (int a = 0; a < 3; ++a) {
         const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
         const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
@@ -701,8 +703,10 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     // The front node: the node nearest P + n r / 2 (front_node_near's first try), the likeliest
     // in D(P). When it passes steps 1-2, is visible, and its bytes are known common to every
     // candidate (the group probe) or it is certified (node_certificates.h), it settles P.
+    // A point the group probe left (`given`) had its front node tried there, with the same
+    // tests: it would fail again.
     const bool certifiable = shortcuts && own_mode != own_tested && has_sides(g.prims[own]);
-    if ((known && nn != 0) || certifiable) {
+    if (!given && ((known && nn != 0) || certifiable)) {
         // The front node, by front_node_packet on numbers (a packet of one).
         S fx, fy, fz;
         const bool passes = front_node_packet<S, S>(lm, P, n, true,
@@ -1055,8 +1059,8 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
         for (uint32_t b = clear; b; b &= b - 1) {
             const int k = __builtin_ctz(b);
             for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
-            ++cnt.points;
         }
+        cnt.points += uint64_t(__builtin_popcount(clear));
         return clear;
     }
     for (uint32_t b = group; b; b &= b - 1) {
@@ -1072,8 +1076,8 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
         }
         for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
         settled |= 1u << k;
-        ++cnt.points;
     }
+    cnt.points += uint64_t(__builtin_popcount(settled));
     return settled;
 }
 
@@ -1099,30 +1103,41 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     const uint8_t* lane_q[L];
     uint32_t certified = 0, clear = 0;  // clear: no segment test needed (cert_clear)
-    // The lanes' front nodes mostly share a brick or two: look each brick up once.
-    int32_t at[3] = {-1, -1, -1};
-    uint32_t state = cert_empty;
-    uint64_t mask = 0;
-    uint32_t first = 0;
-    for (uint32_t b = first_ok; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        const int32_t i = int32_t(cx[k]), j = int32_t(cy[k]), kk = int32_t(cz[k]);
-        const uint32_t slot = uint32_t((((kk & 3) * 4) + (j & 3)) * 4 + (i & 3));
-        if ((i >> 2) != at[0] || (j >> 2) != at[1] || (kk >> 2) != at[2]) {
-            at[0] = i >> 2, at[1] = j >> 2, at[2] = kk >> 2;
-            const int64_t ub = lm.find_brick(at[0], at[1], at[2]);
-            state = ub >= 0 ? certificates_ready<Real>(g, lm, uint32_t(ub), int(slot))
-                            : cert_empty;
-            if (state != cert_empty) mask = lm.node_mask[ub], first = lm.node_first[ub];
-        }
+    // The lanes' front nodes mostly share a brick or two: the lanes of one brick are found by
+    // one packet compare and the brick is looked up once for them.
+    const Real quarter(S(0.25));
+    const Vec3<Real> ci(num::load<Real>(cx), num::load<Real>(cy), num::load<Real>(cz));
+    const Vec3<Real> bc(num::floor(ci.x * quarter), num::floor(ci.y * quarter),
+                        num::floor(ci.z * quarter));
+    alignas(64) S slots[L];
+    num::store((ci.x - bc.x * Real(S(4))) + (ci.y - bc.y * Real(S(4))) * Real(S(4)) +
+                   (ci.z - bc.z * Real(S(4))) * Real(S(16)),
+               slots);
+    for (uint32_t todo = first_ok; todo;) {
+        const int k0 = __builtin_ctz(todo);
+        const int32_t bi = int32_t(cx[k0]) >> 2, bj = int32_t(cy[k0]) >> 2,
+                      bk = int32_t(cz[k0]) >> 2;
+        const uint32_t same = todo & num::bits((bc.x == Real(S(bi))) & (bc.y == Real(S(bj))) &
+                                               (bc.z == Real(S(bk))));
+        todo &= ~same;
+        const int64_t ub = lm.find_brick(bi, bj, bk);
+        if (ub < 0) continue;
+        const uint32_t state =
+            certificates_ready<Real>(g, lm, uint32_t(ub), int(slots[k0]));
         if (state == cert_empty) continue;
-        if (!((mask >> slot) & 1)) continue;
-        const uint32_t idx =
-            first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
-        if (!node_certified(lm, idx)) continue;
-        lane_q[k] = lm.q + size_t(idx) * lm.lights;
-        certified |= 1u << k;
-        if (state == cert_clear) clear |= 1u << k;
+        const uint64_t mask = lm.node_mask[ub];
+        const uint32_t first = lm.node_first[ub];
+        for (uint32_t b = same; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            const uint32_t slot = uint32_t(slots[k]);
+            if (!((mask >> slot) & 1)) continue;
+            const uint32_t idx =
+                first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
+            if (!node_certified(lm, idx)) continue;
+            lane_q[k] = lm.q + size_t(idx) * lm.lights;
+            certified |= 1u << k;
+        }
+        if (state == cert_clear) clear |= certified & same;
     }
     if (!certified)
         return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
@@ -1131,9 +1146,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             const int k = __builtin_ctz(b);
             for (uint32_t li = 0; li < lm.lights; ++li)
                 vbar[li][k] = byte_visibility<S>(lane_q[k][li]);
-            ++cnt.points;
-            ++cnt.certified;
         }
+        cnt.points += uint64_t(__builtin_popcount(lanes_settled));
+        cnt.certified += uint64_t(__builtin_popcount(lanes_settled));
     };
     if (clear == group) {  // every lane settled, no segment to test
         settle(clear);
