@@ -879,6 +879,84 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     return m;
 }
 
+/// D(P) in full for the lanes `lanes` of a group that no primitive comes near (its near list
+/// is empty, so every candidate is visible), from the group's node list (group_nodes: a
+/// superset of each lane's candidates) with the points as the packet: each node is tested
+/// against every lane at once, as lmm_visibility tests it against one lane (same steps 1-2,
+/// the lane's candidate box, `inside_of`). The byte sums are integers below 2^24, exact in
+/// floats, and vbar = sum / (255 m) as in lmm_visibility. Fills vbar of the lanes with m > 0
+/// and returns them; the others fall back to shadow rays.
+template <class Real, class S>
+uint32_t group_literal(const LightMeshData<S>& lm, const GroupNodes<S>& nodes,
+                       const Vec3<Real>& P, const Vec3<Real>& n, uint32_t lanes,
+                       const Prim<S>* inside_of, S (*vbar)[num::lanes<Real>],
+                       LmmCounters& cnt) {
+    constexpr int L = num::lanes<Real>;
+    const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
+    alignas(64) S px[L], py[L], pz[L], box[6][L];
+    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    for (int k = 0; k < L; ++k) {
+        // Lanes outside `lanes` get an empty box.
+        int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};
+        if ((lanes >> k) & 1) {
+            const Vec3<S> p(px[k], py[k], pz[k]);
+            candidate_box(lm, p, p, lo, hi);
+        }
+        for (int a = 0; a < 3; ++a) box[a][k] = S(lo[a]), box[3 + a][k] = S(hi[a]);
+    }
+    const Real lo_i = num::load<Real>(box[0]), lo_j = num::load<Real>(box[1]),
+               lo_k = num::load<Real>(box[2]), hi_i = num::load<Real>(box[3]),
+               hi_j = num::load<Real>(box[4]), hi_k = num::load<Real>(box[5]);
+    const Real r2(lm.r2), eps(lm.eps);
+    // From inside its convex solid, P's own primitive blocks the nodes outside it (OwnMode):
+    // which list nodes are inside, tested in packets of the list as lmm_visibility tests them.
+    uint64_t inside[(GroupNodes<S>::max + 63) / 64] = {};
+    if (inside_of)
+        for (int base = 0; base < nodes.count; base += L) {
+            const Vec3<Real> x(num::load<Real>(nodes.x + base), num::load<Real>(nodes.y + base),
+                               num::load<Real>(nodes.z + base));
+            const uint64_t in = num::bits(inside_solid(*inside_of, x));
+            inside[base / 64] |= in << (base % 64);
+        }
+    alignas(64) S ms[L];
+    uint32_t settled = 0;
+    with_light_count(lm.lights, [&](auto fixed) {
+        constexpr uint32_t NL = decltype(fixed)::value;
+        const uint32_t nl = NL ? NL : lm.lights;
+        Real acc[NL ? NL : max_lights];
+        for (uint32_t li = 0; li < nl; ++li) acc[li] = zero;
+        Real m = zero;
+        for (int c = 0; c < nodes.count; ++c) {
+            if (inside_of && !((inside[c / 64] >> (c % 64)) & 1)) continue;
+            const Real gi(nodes.i[c]), gj(nodes.j[c]), gk(nodes.k[c]);
+            const Vec3<Real> dx = Vec3<Real>(Real(nodes.x[c]), Real(nodes.y[c]),
+                                             Real(nodes.z[c])) - P;
+            const num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps) &
+                                       (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) &
+                                       (gj <= hi_j) & (gk >= lo_k) & (gk <= hi_k);
+            if (num::none(ok)) continue;
+            m = m + num::select(ok, one, zero);
+            const uint8_t* q = nodes.q[c];
+            for (uint32_t li = 0; li < nl; ++li)
+                acc[li] = acc[li] + num::select(ok, Real(S(q[li])), zero);
+        }
+        num::store(m, ms);
+        const num::Mask<Real> got = num::mask_from_bits<Real>(lanes) & (m > zero);
+        settled = num::bits(got);
+        const Real den = Real(S(255)) * num::select(got, m, one);
+        for (uint32_t li = 0; li < nl; ++li)
+            num::store(num::select(got, acc[li] / den, num::load<Real>(vbar[li])), vbar[li]);
+    });
+    uint64_t m_sum = 0;
+    for (uint32_t b = settled; b; b &= b - 1) m_sum += uint64_t(ms[__builtin_ctz(b)]);
+    const uint64_t points = uint64_t(__builtin_popcount(lanes));
+    cnt.points += points;
+    cnt.fallbacks += points - uint64_t(__builtin_popcount(settled));
+    cnt.full_points += uint64_t(__builtin_popcount(settled));
+    cnt.nodes += m_sum;
+    return settled;
+}
+
 /// Node-exact form of common_reachable_bytes for a group of points on one plane (common
 /// normal n, all points within [plo, phi], front plane offset dmin = min over the points of
 /// P.n): the bytes every stored node within r of the points box and in front of the nearest

@@ -272,8 +272,19 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 }
                 group_nodes<Real>(*cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin,
                                   cx.group_nodes);
-                for (uint32_t b = left; b; b &= b - 1) one_point(__builtin_ctz(b), &cx.group_nodes);
                 need &= ~left;
+                if (group_near[gi].count == 0 && cx.group_nodes.count >= 0) {
+                    // No primitive near: every lane's D(P) in one pass over the list.
+                    const int om = own_mode(k0);
+                    const uint32_t got = group_literal<Real>(
+                        *cx.mesh, cx.group_nodes, P, ns, left,
+                        om == own_blocks_outside ? &g.prims[uint32_t(prim_id[k0])] : nullptr,
+                        vbar, cx.lmm);
+                    for (uint32_t b = got; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
+                    from_mesh |= got;
+                    continue;
+                }
+                for (uint32_t b = left; b; b &= b - 1) one_point(__builtin_ctz(b), &cx.group_nodes);
             }
             for (int k = 0; k < L; ++k)
                 if ((need >> k) & 1) one_point(k, nullptr);
