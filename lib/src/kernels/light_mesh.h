@@ -1084,10 +1084,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);
-    const Real ids = lane_ids<Real>();
-    num::Mask<Real> lanes(false);
-    for (uint32_t b = group; b; b &= b - 1)
-        lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
+    const num::Mask<Real> lanes = num::mask_from_bits<Real>(group);
     const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi, inside_of);
     if (!ref && inside_of) {
         // From inside a solid, the nodes inside it within reach of the group.
@@ -1172,10 +1169,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     constexpr int L = num::lanes<Real>;
     if (own_mode == own_tested || !has_sides(g.prims[own]))
         return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
-    const Real ids = lane_ids<Real>();
-    num::Mask<Real> lanes(false);
-    for (uint32_t b = group; b; b &= b - 1)
-        lanes = lanes | (ids == Real(S(__builtin_ctz(b))));
+    const num::Mask<Real> lanes = num::mask_from_bits<Real>(group);
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);

@@ -44,14 +44,24 @@ inline xsimd::batch_bool<float, A> mask_xor(const xsimd::batch_bool<float, A>& a
     return a != b;
 }
 
-/// The mask of lanes whose bit is set.
+/// The mask of lanes whose bit is set (lane 0: bit 0): the bits themselves on AVX-512 (a mask
+/// register); elsewhere lane k tests whether floor(bits / 2^k) is odd, in floats (exact for
+/// the at most 16 bits of a float packet).
 template <class Real>
 inline std::enable_if_t<(Traits<Real>::lanes > 1), typename Traits<Real>::Mask> mask_from_bits(
     uint32_t bits) {
-    constexpr int n = Traits<Real>::lanes;
-    alignas(64) bool b[n];
-    for (int i = 0; i < n; ++i) b[i] = ((bits >> i) & 1u) != 0;
-    return Traits<Real>::Mask::load_aligned(b);
+    using Mask = typename Traits<Real>::Mask;
+    if constexpr (std::is_base_of<xsimd::avx512f, typename Real::arch_type>::value) {
+        return Mask(static_cast<typename Mask::register_type>(bits));
+    } else {
+        static_assert(Traits<Real>::lanes <= 16, "lane bits beyond 2^16");
+        alignas(64) static constexpr float inv_pow2[16] = {
+            1.0f,        0.5f,         0.25f,        0.125f,        0.0625f,       0.03125f,
+            0.015625f,   0.0078125f,   0.00390625f,  0.001953125f,  0.0009765625f, 0.00048828125f,
+            0.000244140625f, 0.0001220703125f, 0.00006103515625f, 0.000030517578125f};
+        const Real t = xsimd::floor(Real(static_cast<float>(bits)) * Real::load_aligned(inv_pow2));
+        return t != xsimd::floor(t * Real(0.5f)) * Real(2.0f);
+    }
 }
 
 /// Lane bits of a mask, lane 0 in bit 0 (at most 16 lanes of float on AVX-512). Where the
