@@ -116,10 +116,9 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
     Vec3<Real> radiance(zero, zero, zero);
 
     alignas(64) S ngx[L], ngy[L], ngz[L], nsx[L], nsy[L], nsz[L];
-    alignas(64) S lit_any[L];
     alignas(64) S px[L], py[L], pz[L], prim_id[L];
     alignas(64) S vbar[max_lights][L];
-    alignas(64) S use_mesh[L], outside[L];
+    alignas(64) S outside[L];
 
     while (top > 0) {
         const PendingRay<Real> ray = stack[--top];
@@ -200,7 +199,6 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 const Vec3<Real> l = Vec3<Real>(Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - P;
                 some_lit = some_lit | (dot(ns, l) > zero);
             }
-            num::store(num::select(some_lit, one, zero), lit_any);
             num::store(num::select(entering, one, zero), outside);
             num::store(ng.x, ngx), num::store(ng.y, ngy), num::store(ng.z, ngz);
             num::store(ns.x, nsx), num::store(ns.y, nsy), num::store(ns.z, nsz);
@@ -211,11 +209,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                     return int(own_blocks_outside);
                 return int(own_free);
             };
-            uint32_t need = 0;
-            for (int k = 0; k < L; ++k) {
-                use_mesh[k] = S(0);
-                if (((hits >> k) & 1) && lit_any[k] != S(0)) need |= 1u << k;
-            }
+            uint32_t need = hits & num::bits(some_lit);
             // Lanes on one primitive and side share one probe of their neighbourhoods and one
             // near-primitive list.
             NearList group_near[L];
@@ -236,7 +230,6 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 for (uint32_t b = group & ~settled; b; b &= b - 1)
                     lane_group[__builtin_ctz(b)] = groups;
                 group_left[groups++] = group & ~settled;
-                for (uint32_t b = settled; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
                 from_mesh |= settled;
                 need &= ~settled;
             }
@@ -249,7 +242,6 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                     lane_group[k] < 0 ? nullptr : &group_near[lane_group[k]], vb, cx.lmm,
                     nodes);
                 if (m == 0) return;
-                use_mesh[k] = S(1);
                 from_mesh |= 1u << k;
                 for (uint32_t li = 0; li < sc.light_count; ++li) vbar[li][k] = vb[li];
             };
@@ -280,7 +272,6 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                         *cx.mesh, cx.group_nodes, P, ns, left,
                         om == own_blocks_outside ? &g.prims[uint32_t(prim_id[k0])] : nullptr,
                         vbar, cx.lmm);
-                    for (uint32_t b = got; b; b &= b - 1) use_mesh[__builtin_ctz(b)] = S(1);
                     from_mesh |= got;
                     continue;
                 }
@@ -289,7 +280,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             for (int k = 0; k < L; ++k)
                 if ((need >> k) & 1) one_point(k, nullptr);
         }
-        const M mesh_lanes = from_mesh ? (num::load<Real>(use_mesh) > zero) : M(false);
+        const M mesh_lanes = from_mesh ? num::mask_from_bits<Real>(from_mesh) : M(false);
 
         for (uint32_t li = 0; li < sc.light_count; ++li) {
             const PointLight& light = sc.lights[li];
