@@ -881,31 +881,38 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     return m;
 }
 
-/// D(P) in full for the lanes `lanes` of a group that no primitive comes near (its near list
-/// is empty, so every candidate is visible), from the group's node list (group_nodes: a
+/// D(P) in full for the lanes `lanes` of a group, from the group's node list (group_nodes: a
 /// superset of each lane's candidates) with the points as the packet: each node is tested
 /// against every lane at once, as lmm_visibility tests it against one lane (same steps 1-2,
-/// the lane's candidate box, `inside_of`). The byte sums are integers below 2^24, exact in
-/// floats, and vbar = sum / (255 m) as in lmm_visibility. Fills vbar of the lanes with m > 0
-/// and returns them; the others fall back to shadow rays.
+/// the lane's candidate box, `inside_of`, and step 3 against the group's near list with each
+/// lane's segment formed as lmm_visibility forms it). The byte sums are integers below 2^24,
+/// exact in floats, and vbar = sum / (255 m) as in lmm_visibility. The near list must be
+/// formed (count >= 0). Fills vbar of the lanes with m > 0 and returns them; the others fall
+/// back to shadow rays.
 template <class Real, class S>
-uint32_t group_literal(const LightMeshData<S>& lm, const GroupNodes<S>& nodes,
-                       const Vec3<Real>& P, const Vec3<Real>& n, uint32_t lanes,
+uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm,
+                       const GroupNodes<S>& nodes, const NearList& near, const Vec3<Real>& P,
+                       const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t lanes,
                        const Prim<S>* inside_of, S (*vbar)[num::lanes<Real>],
                        LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
-    alignas(64) S px[L], py[L], pz[L], box[6][L];
+    alignas(64) S px[L], py[L], pz[L], box[6][L], ox[L], oy[L], oz[L], gx[L], gy[L], gz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
     for (int k = 0; k < L; ++k) {
         // Lanes outside `lanes` get an empty box.
         int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};
-        if ((lanes >> k) & 1) {
-            const Vec3<S> p(px[k], py[k], pz[k]);
-            candidate_box(lm, p, p, lo, hi);
-        }
+        const Vec3<S> p(px[k], py[k], pz[k]);
+        if ((lanes >> k) & 1) candidate_box(lm, p, p, lo, hi);
         for (int a = 0; a < 3; ++a) box[a][k] = S(lo[a]), box[3 + a][k] = S(hi[a]);
+        // Segment origins in numbers, as lmm_visibility forms them, so that the rounding is
+        // the same.
+        const Vec3<S> o = p + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
+        ox[k] = o.x, oy[k] = o.y, oz[k] = o.z;
     }
+    const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+    const bool segments = near.count != 0;
     const Real lo_i = num::load<Real>(box[0]), lo_j = num::load<Real>(box[1]),
                lo_k = num::load<Real>(box[2]), hi_i = num::load<Real>(box[3]),
                hi_j = num::load<Real>(box[4]), hi_k = num::load<Real>(box[5]);
@@ -931,16 +938,27 @@ uint32_t group_literal(const LightMeshData<S>& lm, const GroupNodes<S>& nodes,
         for (int c = 0; c < nodes.count; ++c) {
             if (inside_of && !((inside[c / 64] >> (c % 64)) & 1)) continue;
             const Real gi(nodes.i[c]), gj(nodes.j[c]), gk(nodes.k[c]);
-            const Vec3<Real> dx = Vec3<Real>(Real(nodes.x[c]), Real(nodes.y[c]),
-                                             Real(nodes.z[c])) - P;
+            const Vec3<Real> x(Real(nodes.x[c]), Real(nodes.y[c]), Real(nodes.z[c]));
+            const Vec3<Real> dx = x - P;
             const num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps) &
                                        (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) &
                                        (gj <= hi_j) & (gk >= lo_k) & (gk <= hi_k);
             if (num::none(ok)) continue;
-            m = m + num::select(ok, one, zero);
+            num::Mask<Real> seen = ok;
+            if (segments) {
+                // Step 3, as lmm_visibility's packets test it, for the lanes' segments to x.
+                const Vec3<Real> d = x - ov;
+                const Real len = length(d);
+                const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
+                const num::Mask<Real> blocked = near_blocks(g, near, ov, dir, len);
+                cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
+                seen = ok & !blocked;
+                if (num::none(seen)) continue;
+            }
+            m = m + num::select(seen, one, zero);
             const uint8_t* q = nodes.q[c];
             for (uint32_t li = 0; li < nl; ++li)
-                acc[li] = acc[li] + num::select(ok, Real(S(q[li])), zero);
+                acc[li] = acc[li] + num::select(seen, Real(S(q[li])), zero);
         }
         num::store(m, ms);
         const num::Mask<Real> got = num::mask_from_bits<Real>(lanes) & (m > zero);

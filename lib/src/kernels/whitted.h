@@ -265,11 +265,11 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 group_nodes<Real>(*cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin,
                                   cx.group_nodes);
                 need &= ~left;
-                if (group_near[gi].count == 0 && cx.group_nodes.count >= 0) {
-                    // No primitive near: every lane's D(P) in one pass over the list.
+                if (cx.group_nodes.count >= 0 && group_near[gi].count >= 0) {
+                    // Every lane's D(P) in one pass over the list, the lanes as the packet.
                     const int om = own_mode(k0);
                     const uint32_t got = group_literal<Real>(
-                        *cx.mesh, cx.group_nodes, P, ns, left,
+                        g, *cx.mesh, cx.group_nodes, group_near[gi], P, ns, ng, left,
                         om == own_blocks_outside ? &g.prims[uint32_t(prim_id[k0])] : nullptr,
                         vbar, cx.lmm);
                     from_mesh |= got;
