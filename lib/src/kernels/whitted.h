@@ -70,6 +70,9 @@ inline Vec3<Real> offset_origin(const Vec3<Real>& p, const Vec3<Real>& n, const 
     return p + n * s;
 }
 
+/// The widest packet the kernels see (16 floats: AVX-512).
+constexpr int max_packet_lanes = 16;
+
 template <class S>
 struct TraceContext {
     const SceneDesc& scene;
@@ -79,6 +82,7 @@ struct TraceContext {
     RayStats& stats;
     LmmCounters lmm;
     GroupNodes<S> group_nodes;  // scratch of the LMM shortcuts
+    NearList group_near[max_packet_lanes];  // near list of each group of a packet
 };
 
 enum RayKind : int { ray_eye = 0, ray_reflect = 1, ray_refract = 2 };
@@ -212,11 +216,10 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             uint32_t need = hits & num::bits(some_lit);
             // Lanes on one primitive and side share one probe of their neighbourhoods and one
             // near-primitive list.
-            NearList group_near[L];
+            static_assert(L <= max_packet_lanes, "a group per lane");
+            NearList* group_near = cx.group_near;
             uint32_t group_left[L];  // lanes of each group the probe left
-            int lane_group[L];
             int groups = 0;
-            for (int k = 0; k < L; ++k) lane_group[k] = -1;
             const Real prim_v = num::load<Real>(prim_id), outside_v = num::load<Real>(outside);
             for (uint32_t todo = cx.params.lmm_shortcuts && L > 1 ? need : 0; todo;) {
                 const int k0 = __builtin_ctz(todo);
@@ -227,19 +230,23 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 const uint32_t settled =
                     lmm_group_probe<Real>(g, *cx.mesh, P, ns, ng, group, uint32_t(prim_id[k0]),
                                           own_mode(k0), vbar, group_near[groups], cx.lmm);
-                for (uint32_t b = group & ~settled; b; b &= b - 1)
-                    lane_group[__builtin_ctz(b)] = groups;
                 group_left[groups++] = group & ~settled;
                 from_mesh |= settled;
                 need &= ~settled;
             }
             S vb[max_lights];
+            // The near list of lane k's group, if the probe saw it.
+            auto group_of = [&](int k) -> const NearList* {
+                for (int gi = 0; gi < groups; ++gi)
+                    if ((group_left[gi] >> k) & 1) return &group_near[gi];
+                return nullptr;
+            };
             auto one_point = [&](int k, const GroupNodes<S>* nodes) {
                 const uint32_t own = uint32_t(prim_id[k]);
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
                     Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_mode(k), cx.params.lmm_shortcuts,
-                    lane_group[k] < 0 ? nullptr : &group_near[lane_group[k]], vb, cx.lmm,
+                    group_of(k), vb, cx.lmm,
                     nodes);
                 if (m == 0) return;
                 from_mesh |= 1u << k;
