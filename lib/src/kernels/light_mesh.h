@@ -19,9 +19,8 @@
 //   nodes (the likeliest candidates) in one packet against the group's near primitives first.
 // - Group node list: the lanes a probe leaves (three or more) test steps 1-2, with their own
 //   candidate boxes, on one list of the nodes within reach of the group (group_nodes), a few
-//   packets, instead of each walking the bricks of its box. With no primitive near the
-//   group, all of them form D(P) in one pass over the list, the points as the packet
-//   (group_literal).
+//   packets, instead of each walking the bricks of its box: all of them form D(P) in one
+//   pass over the list, the points as the packet (group_literal).
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
