@@ -46,28 +46,4 @@ TEST(NumMask, FromBitsRoundTripsEveryPattern) {
 #endif
 }
 
-TEST(NumCompress, AppendsTheSetLanesInOrder) {
-    constexpr int L = num::lanes<lmm::port::Real>;
-    alignas(64) float src[L];
-    alignas(64) const uint8_t* psrc[L];
-    static const uint8_t bytes[L] = {};
-    for (int i = 0; i < L; ++i) src[i] = float(i) + 0.5f, psrc[i] = bytes + i;
-    for (uint32_t bits : {0u, 1u, 0x8000u, 0xa5a5u, 0xffffu, 0x0ff0u, 0x7u}) {
-        bits &= (L >= 32 ? ~0u : (1u << L) - 1u);
-        float out[8 + L + L];  // room for a whole packet past the count
-        const uint8_t* pout[8 + L + L];
-        for (float& f : out) f = -1.0f;
-        const int n = num::compress_append<L>(src, bits, out + 8);
-        const int pn = num::compress_append<L>(psrc, bits, pout + 8);
-        ASSERT_EQ(n, __builtin_popcount(bits));
-        ASSERT_EQ(pn, n);
-        int c = 0;
-        for (uint32_t b = bits; b; b &= b - 1, ++c) {
-            EXPECT_EQ(out[8 + c], src[__builtin_ctz(b)]);
-            EXPECT_EQ(pout[8 + c], psrc[__builtin_ctz(b)]);
-        }
-        for (int i = 0; i < 8; ++i) EXPECT_EQ(out[i], -1.0f);  // nothing before dst
-    }
-}
-
 }  // namespace

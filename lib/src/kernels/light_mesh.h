@@ -17,10 +17,9 @@
 // - Known bytes: a lane the probe could not settle because primitives are near still knows the
 //   common bytes; its first visible candidate settles it. The probe tests the lanes' front
 //   nodes (the likeliest candidates) in one packet against the group's near primitives first.
-// - Group node list: the lanes a probe leaves (three or more) test steps 1-2, with their own
-//   candidate boxes, on one list of the nodes within reach of the group (group_nodes), a few
-//   packets, instead of each walking the bricks of its box: all of them form D(P) in one
-//   pass over the list, the points as the packet (group_literal).
+// - Group pass: the lanes a probe leaves (three or more) form D(P) together, in one walk over
+//   the nodes within reach of their points box, the points as the packet (group_literal),
+//   instead of each walking the bricks of its own candidate box.
 // - Near primitives: a segment from P to a node lies within r of P, so only primitives whose
 //   bounding box meets that ball can block it; they are gathered once per point and the node
 //   packets are tested against them alone, with no grid walk. With none, every candidate is
@@ -528,81 +527,6 @@ struct LmmCounters {
     uint64_t certified = 0;  // points settled by a certified node (node_certificates.h)
 };
 
-/// The stored nodes that some point of a group could use: within reach of the group's points
-/// box (and in front of the nearest point's plane when the points share a normal), with their
-/// lattice indices and bytes. The group's points that the probe leaves test steps 1-2 on this
-/// list, a few packets, instead of walking the bricks of their candidate boxes each.
-template <class S>
-struct GroupNodes {
-    static constexpr int max = 384;
-    int count = -1;  // -1: none (too many, or not formed)
-    alignas(64) S x[max + 64], y[max + 64], z[max + 64], i[max + 64], j[max + 64],
-        k[max + 64];
-    const uint8_t* q[max + 64];  // padded like the coordinates: packets read whole
-};
-
-/// Fills `out` for points box [plo, phi] (front plane n.x > dmin when n is given); count -1
-/// when more than GroupNodes::max nodes qualify.
-template <class Real, class S>
-void group_nodes(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
-                 const Vec3<S>* n, S dmin, GroupNodes<S>& out) {
-    constexpr int L = num::lanes<Real>;
-    int32_t lo[3], hi[3];
-    candidate_box(lm, plo, phi, lo, hi);
-    S mag = lm.r;
-    for (int a = 0; a < 3; ++a)
-        mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
-    const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
-    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack);
-    const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
-    const Real zero = num::constant<Real>(0.0);
-    const BrickOffsets<S>& off = brick_offsets<S>;
-    alignas(64) S px[L], py[L], pz[L];
-    int c = 0;
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
-        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
-            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                const int64_t found = lm.find_brick(bi, bj, bk);
-                if (found < 0) continue;
-                const uint32_t ub = uint32_t(found);
-                const uint64_t stored = lm.node_mask[ub];
-                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
-                if (!m) continue;
-                bool full = false;
-                brick_pass_bits<Real>(
-                    lm, bi, bj, bk, m,
-                    [&](const Vec3<Real>& x) {
-                        const Vec3<Real> gap =
-                            vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
-                        num::Mask<Real> ok = dot(gap, gap) <= reach2;
-                        if (n) ok = ok & (dot(x, nv) > front);
-                        return ok;
-                    },
-                    [&](const Vec3<Real>& x, int base, uint32_t pass) {
-                        if (c + __builtin_popcount(pass) > GroupNodes<S>::max) {
-                            full = true;
-                            return;
-                        }
-                        num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
-                        for (; pass; pass &= pass - 1) {
-                            const int lane = __builtin_ctz(pass), nb = base + lane;
-                            const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
-                            out.x[c] = px[lane], out.y[c] = py[lane], out.z[c] = pz[lane];
-                            out.i[c] = S(4 * bi) + off.i[nb], out.j[c] = S(4 * bj) + off.j[nb];
-                            out.k[c] = S(4 * bk) + off.k[nb];
-                            out.q[c++] = lm.q + (size_t(lm.node_first[ub]) +
-                                                 size_t(__builtin_popcountll(below))) *
-                                                    lm.lights;
-                        }
-                    });
-                if (full) {
-                    out.count = -1;
-                    return;
-                }
-            }
-    out.count = c;
-}
-
 /// The front node of each lane: the node nearest P + n r / 2 (lattice indices to cx, cy, cz),
 /// the likeliest in D(P), tested by steps 1-2, the lane's candidate box and `inside_of`.
 /// Returns the lanes of `lanes` where it passes; whether it is stored is the caller's to look
@@ -643,11 +567,10 @@ uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, cons
 template <class Real, class S = num::Scalar<Real>>
 int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& P,
                    const Vec3<S>& n, const Vec3<S>& ng, uint32_t own, int own_mode,
-                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt,
-                   const GroupNodes<S>* group = nullptr) {
+                   bool shortcuts, const NearList* given, S* vbar, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[max_candidates + L], ys[max_candidates + L], zs[max_candidates + L];
-    const uint8_t* qp[max_candidates + L];
+    const uint8_t* qp[max_candidates];
     int32_t lo[3], hi[3];
     candidate_box(lm, P, P, lo, hi);
     NearList local;
@@ -739,37 +662,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
             nc = 0;
         }
     }
-    // The group's node list (shortcuts only) holds every candidate of P: steps 1-2 run on
-    // it, with P's candidate box, and its nodes are listed whatever the near primitives.
-    const bool from_list = shortcuts && group && group->count >= 0;
-    for (int base = 0; from_list && base < group->count; base += L) {
-        const Vec3<Real> x(num::load<Real>(group->x + base), num::load<Real>(group->y + base),
-                           num::load<Real>(group->z + base));
-        const Real gi = num::load<Real>(group->i + base), gj = num::load<Real>(group->j + base),
-                   gk = num::load<Real>(group->k + base);
-        const Vec3<Real> dx = x - Pv;
-        num::Mask<Real> ok = (ids < Real(S(group->count - base))) & (dot(dx, dx) <= r2) &
-                             (dot(dx, nv) > eps) & (gi >= Real(S(lo[0]))) &
-                             (gi <= Real(S(hi[0]))) & (gj >= Real(S(lo[1]))) &
-                             (gj <= Real(S(hi[1]))) & (gk >= Real(S(lo[2]))) &
-                             (gk <= Real(S(hi[2])));
-        if (inside_only) ok = ok & inside_solid(g.prims[own], x);
-        const uint32_t pass = num::bits(ok);
-        if (!pass) continue;
-        const int got = num::compress_append<L>(group->x + base, pass, xs + nc);
-        num::compress_append<L>(group->y + base, pass, ys + nc);
-        num::compress_append<L>(group->z + base, pass, zs + nc);
-        num::compress_append<L>(group->q + base, pass, qp + nc);
-        for (int c = nc; uniform && c < nc + got; ++c) uniform = common.take(qp[c]);
-        nc += got;
-        count += got;
-        if (known) {
-            if (nn == 0) return settle_known();
-            for (; nc - tested >= L; tested += L)
-                if (visible(tested)) return settle_known();
-        }
-    }
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2 && !from_list; ++bk)
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
                 const int64_t found = lm.find_brick(bi, bj, bk);
@@ -840,7 +733,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         }
         with_light_count(lm.lights, [&](auto fixed) {
             ByteSums<decltype(fixed)::value> acc{fixed() ? fixed() : lm.lights};
-            for (int c = 0; from_list && c < nc; ++c) acc.add(qp[c]);
             for (int b = 0; b < np; ++b) {
                 const uint64_t stored = lm.node_mask[passed_brick[b]];
                 const uint8_t* q0 = lm.q + size_t(lm.node_first[passed_brick[b]]) * acc.nl;
@@ -880,19 +772,50 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     return m;
 }
 
-/// D(P) in full for the lanes `lanes` of a group, from the group's node list (group_nodes: a
-/// superset of each lane's candidates) with the points as the packet: each node is tested
-/// against every lane at once, as lmm_visibility tests it against one lane (same steps 1-2,
-/// the lane's candidate box, `inside_of`, and step 3 against the group's near list with each
-/// lane's segment formed as lmm_visibility forms it). The byte sums are integers below 2^24,
-/// exact in floats, and vbar = sum / (255 m) as in lmm_visibility. The near list must be
-/// formed (count >= 0). Fills vbar of the lanes with m > 0 and returns them; the others fall
-/// back to shadow rays.
+/// The stored nodes some point of a group could use (steps 1-2 for any of them): within r of
+/// the points box [plo, phi] and, when the points share the normal n (dmin: the least P.n),
+/// in front of the nearest point's plane, both with a slack far above float rounding, so that
+/// the set is a superset of every point's candidates.
 template <class Real, class S>
-uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm,
-                       const GroupNodes<S>& nodes, const NearList& near, const Vec3<Real>& P,
-                       const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t lanes,
-                       const Prim<S>* inside_of, S (*vbar)[num::lanes<Real>],
+struct GroupReach {
+    S slack;
+    Real reach2, front;
+    Vec3<Real> lo, hi, n;
+    bool planar;
+    GroupReach(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
+               const Vec3<S>* plane_n, S dmin)
+        : lo(plo), hi(phi), n(plane_n ? *plane_n : Vec3<S>(S(0), S(0), S(0))),
+          planar(plane_n != nullptr) {
+        S mag = lm.r;
+        for (int a = 0; a < 3; ++a)
+            mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
+        slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
+        reach2 = Real((lm.r + slack) * (lm.r + slack));
+        front = Real(dmin + lm.eps - slack);
+    }
+    num::Mask<Real> operator()(const Vec3<Real>& x) const {
+        const Real zero = num::constant<Real>(0.0);
+        const Vec3<Real> gap = vmax(vmax(lo - x, x - hi), Vec3<Real>(zero, zero, zero));
+        num::Mask<Real> ok = dot(gap, gap) <= reach2;
+        if (planar) ok = ok & (dot(x, n) > front);
+        return ok;
+    }
+};
+
+/// D(P) in full for the lanes `lanes` of a group (points within [plo, phi]; `plane_n` their
+/// common normal and dmin the least P.n, when they share one), with the points as the packet.
+/// The stored nodes within reach of the points box (and in front of the nearest point's plane)
+/// are a superset of each lane's candidates; each is tested against every lane at once, as
+/// lmm_visibility tests it against one lane: the same steps 1-2, the lane's candidate box,
+/// `inside_of`, and step 3 against the group's near list (count >= 0), each lane's segment
+/// formed as lmm_visibility forms it. The byte sums are integers below 2^24, exact in floats,
+/// and vbar = sum / (255 m) as in lmm_visibility. Fills vbar of the lanes with m > 0 and
+/// returns them; the others fall back to shadow rays.
+template <class Real, class S>
+uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<S>& plo,
+                       const Vec3<S>& phi, const Vec3<S>* plane_n, S dmin, const NearList& near,
+                       const Vec3<Real>& P, const Vec3<Real>& n, const Vec3<Real>& ng,
+                       uint32_t lanes, const Prim<S>* inside_of, S (*vbar)[num::lanes<Real>],
                        LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
@@ -911,21 +834,15 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm,
         ox[k] = o.x, oy[k] = o.y, oz[k] = o.z;
     }
     const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
-    const bool segments = near.count != 0;
     const Real lo_i = num::load<Real>(box[0]), lo_j = num::load<Real>(box[1]),
                lo_k = num::load<Real>(box[2]), hi_i = num::load<Real>(box[3]),
                hi_j = num::load<Real>(box[4]), hi_k = num::load<Real>(box[5]);
     const Real r2(lm.r2), eps(lm.eps);
-    // From inside its convex solid, P's own primitive blocks the nodes outside it (OwnMode):
-    // which list nodes are inside, tested in packets of the list as lmm_visibility tests them.
-    uint64_t inside[(GroupNodes<S>::max + 63) / 64] = {};
-    if (inside_of)
-        for (int base = 0; base < nodes.count; base += L) {
-            const Vec3<Real> x(num::load<Real>(nodes.x + base), num::load<Real>(nodes.y + base),
-                               num::load<Real>(nodes.z + base));
-            const uint64_t in = num::bits(inside_solid(*inside_of, x));
-            inside[base / 64] |= in << (base % 64);
-        }
+    int32_t lo[3], hi[3];
+    candidate_box(lm, plo, phi, lo, hi);
+    const GroupReach<Real, S> reach(lm, plo, phi, plane_n, dmin);
+    const BrickOffsets<S>& off = brick_offsets<S>;
+    alignas(64) S nx[L], ny[L], nz[L];
     alignas(64) S ms[L];
     uint32_t settled = 0;
     with_light_count(lm.lights, [&](auto fixed) {
@@ -934,31 +851,58 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm,
         Real acc[NL ? NL : max_lights];
         for (uint32_t li = 0; li < nl; ++li) acc[li] = zero;
         Real m = zero;
-        for (int c = 0; c < nodes.count; ++c) {
-            if (inside_of && !((inside[c / 64] >> (c % 64)) & 1)) continue;
-            const Real gi(nodes.i[c]), gj(nodes.j[c]), gk(nodes.k[c]);
-            const Vec3<Real> x(Real(nodes.x[c]), Real(nodes.y[c]), Real(nodes.z[c]));
+        // Node x (lattice indices gi, gj, gk; bytes q) against every lane.
+        auto node = [&](const Vec3<Real>& x, const Real& gi, const Real& gj, const Real& gk,
+                        const uint8_t* q) {
             const Vec3<Real> dx = x - P;
             const num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps) &
                                        (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) &
                                        (gj <= hi_j) & (gk >= lo_k) & (gk <= hi_k);
-            if (num::none(ok)) continue;
+            if (num::none(ok)) return;
             num::Mask<Real> seen = ok;
-            if (segments) {
+            if (near.count != 0) {
                 // Step 3, as lmm_visibility's packets test it, for the lanes' segments to x.
                 const Vec3<Real> d = x - ov;
                 const Real len = length(d);
                 const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-                const num::Mask<Real> blocked = near_blocks(g, near, ov, dir, len);
                 cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
-                seen = ok & !blocked;
-                if (num::none(seen)) continue;
+                seen = ok & !near_blocks(g, near, ov, dir, len);
+                if (num::none(seen)) return;
             }
             m = m + num::select(seen, one, zero);
-            const uint8_t* q = nodes.q[c];
             for (uint32_t li = 0; li < nl; ++li)
                 acc[li] = acc[li] + num::select(seen, Real(S(q[li])), zero);
-        }
+        };
+        for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+            for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+                for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                    const int64_t found = lm.find_brick(bi, bj, bk);
+                    if (found < 0) continue;
+                    const uint32_t ub = uint32_t(found);
+                    const uint64_t cand = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+                    if (!cand) continue;
+                    const uint64_t stored = lm.node_mask[ub];
+                    const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * nl;
+                    brick_pass_bits<Real>(
+                        lm, bi, bj, bk, cand,
+                        [&](const Vec3<Real>& x) {
+                            // From inside its convex solid, P's own primitive blocks the
+                            // nodes outside it (OwnMode).
+                            return inside_of ? reach(x) & inside_solid(*inside_of, x)
+                                             : reach(x);
+                        },
+                        [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                            num::store(x.x, nx), num::store(x.y, ny), num::store(x.z, nz);
+                            for (; pass; pass &= pass - 1) {
+                                const int lane = __builtin_ctz(pass), nb = base + lane;
+                                const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                                node(Vec3<Real>(Real(nx[lane]), Real(ny[lane]), Real(nz[lane])),
+                                     Real(S(4 * bi) + off.i[nb]), Real(S(4 * bj) + off.j[nb]),
+                                     Real(S(4 * bk) + off.k[nb]),
+                                     q0 + size_t(__builtin_popcountll(below)) * nl);
+                            }
+                        });
+                }
         num::store(m, ms);
         const num::Mask<Real> got = num::mask_from_bits<Real>(lanes) & (m > zero);
         settled = num::bits(got);
@@ -987,13 +931,8 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                                   const int32_t lo[3], const int32_t hi[3],
                                   const Prim<S>* inside_of, const Prim<S>* outside_of = nullptr,
                                   S out_r = S(0)) {
-    S mag = lm.r;
-    for (int a = 0; a < 3; ++a)
-        mag = std::max(mag, std::max(std::fabs(plo[a]), std::fabs(phi[a])) + lm.r);
-    const S slack = S(1.0 / 1024) * lm.r + S(1e-5) * mag;
-    const Real reach2((lm.r + slack) * (lm.r + slack)), front(dmin + lm.eps - slack);
-    const Vec3<Real> lov(plo), hiv(phi), nv(n ? *n : Vec3<S>(S(0), S(0), S(0)));
-    const Real zero = num::constant<Real>(0.0);
+    const GroupReach<Real, S> reach(lm, plo, phi, n, dmin);
+    const S slack = reach.slack;
     // Points on the outside of a convex solid: a node in front of a tangent plane lies
     // outside the solid, so outside the solid shrunk by the slack (a sphere: to the points'
     // least distance out_r from its centre, less the slack).
@@ -1021,10 +960,7 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
                 const uint64_t pass_bits = brick_pass_bits<Real>(
                     lm, bi, bj, bk, m,
                     [&](const Vec3<Real>& x) {
-                        const Vec3<Real> gap =
-                            vmax(vmax(lov - x, x - hiv), Vec3<Real>(zero, zero, zero));
-                        num::Mask<Real> ok = dot(gap, gap) <= reach2;
-                        if (n) ok = ok & (dot(x, nv) > front);
+                        num::Mask<Real> ok = reach(x);
                         if (inside_of) ok = ok & inside_solid(*inside_of, x);
                         if (outside_of) ok = ok & !inside_solid(shrunk, x);
                         return ok;

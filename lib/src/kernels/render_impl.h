@@ -99,7 +99,7 @@ void render_rows_impl(const SceneDesc& sc, const GridData<S>& g, const LightMesh
                       float* rgb, float* scratch, RayStats& stats) {
     const CameraFrame<S> cam = camera_frame<S>(sc.camera);
     const uint32_t W = sc.camera.width, H = sc.camera.height;
-    TraceContext<S> cx{sc, g, params.method == Method::lmm ? mesh : nullptr, params, stats, {}, {}, {}};
+    TraceContext<S> cx{sc, g, params.method == Method::lmm ? mesh : nullptr, params, stats, {}, {}};
     if (!params.spd_corners) {
         trace_tiles<Real>(cx, cam, W, row_begin, row_end, rgb);
     } else {
@@ -108,7 +108,7 @@ void render_rows_impl(const SceneDesc& sc, const GridData<S>& g, const LightMesh
         float* rows[2] = {scratch, scratch + size_t(W + 1) * 3};
         for (uint32_t cy = row_begin; cy <= row_end; ++cy) {
             RayStats uncredited;
-            TraceContext<S> quiet{sc, g, cx.mesh, params, uncredited, {}, {}, {}};
+            TraceContext<S> quiet{sc, g, cx.mesh, params, uncredited, {}, {}};
             const bool credit = cy < row_end || row_end == H;
             TraceContext<S>& use = credit ? cx : quiet;
             trace_row_span<Real>(use, cam, S(-0.5), S(S(cy) - S(0.5)), int(W + 1),

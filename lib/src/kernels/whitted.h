@@ -81,7 +81,6 @@ struct TraceContext {
     const RenderParams& params;
     RayStats& stats;
     LmmCounters lmm;
-    GroupNodes<S> group_nodes;  // scratch of the LMM shortcuts
     NearList group_near[max_packet_lanes];  // near list of each group of a packet
 };
 
@@ -241,22 +240,22 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                     if ((group_left[gi] >> k) & 1) return &group_near[gi];
                 return nullptr;
             };
-            auto one_point = [&](int k, const GroupNodes<S>* nodes) {
+            auto one_point = [&](int k) {
                 const uint32_t own = uint32_t(prim_id[k]);
                 const int m = lmm_visibility<Real>(
                     g, *cx.mesh, Vec3<S>(px[k], py[k], pz[k]), Vec3<S>(nsx[k], nsy[k], nsz[k]),
                     Vec3<S>(ngx[k], ngy[k], ngz[k]), own, own_mode(k), cx.params.lmm_shortcuts,
-                    group_of(k), vb, cx.lmm,
-                    nodes);
+                    group_of(k), vb, cx.lmm);
                 if (m == 0) return;
                 from_mesh |= 1u << k;
                 for (uint32_t li = 0; li < sc.light_count; ++li) vbar[li][k] = vb[li];
             };
-            // Three or more points of a group left: one list of the nodes they could use
-            // serves them all (group_nodes).
+            // Three or more points of a group left: D(P) of all of them in one pass over the
+            // nodes within reach of their box (group_literal), unless too many primitives are
+            // near to list (their segments walk the grid, point by point).
             for (int gi = 0; gi < groups; ++gi) {
                 const uint32_t left = group_left[gi];
-                if (__builtin_popcount(left) < 3) continue;
+                if (__builtin_popcount(left) < 3 || group_near[gi].count < 0) continue;
                 const int k0 = __builtin_ctz(left);
                 Vec3<S> plo(px[k0], py[k0], pz[k0]), phi = plo;
                 const Vec3<S> n0(nsx[k0], nsy[k0], nsz[k0]);
@@ -269,23 +268,15 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                     planar = planar && nsx[k] == n0.x && nsy[k] == n0.y && nsz[k] == n0.z;
                     dmin = std::min(dmin, dot(p, n0));
                 }
-                group_nodes<Real>(*cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin,
-                                  cx.group_nodes);
+                const int om = own_mode(k0);
+                from_mesh |= group_literal<Real>(
+                    g, *cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin, group_near[gi], P, ns,
+                    ng, left, om == own_blocks_outside ? &g.prims[uint32_t(prim_id[k0])] : nullptr,
+                    vbar, cx.lmm);
                 need &= ~left;
-                if (cx.group_nodes.count >= 0 && group_near[gi].count >= 0) {
-                    // Every lane's D(P) in one pass over the list, the lanes as the packet.
-                    const int om = own_mode(k0);
-                    const uint32_t got = group_literal<Real>(
-                        g, *cx.mesh, cx.group_nodes, group_near[gi], P, ns, ng, left,
-                        om == own_blocks_outside ? &g.prims[uint32_t(prim_id[k0])] : nullptr,
-                        vbar, cx.lmm);
-                    from_mesh |= got;
-                    continue;
-                }
-                for (uint32_t b = left; b; b &= b - 1) one_point(__builtin_ctz(b), &cx.group_nodes);
             }
             for (int k = 0; k < L; ++k)
-                if ((need >> k) & 1) one_point(k, nullptr);
+                if ((need >> k) & 1) one_point(k);
         }
         const M mesh_lanes = from_mesh ? num::mask_from_bits<Real>(from_mesh) : M(false);
 

@@ -2,9 +2,6 @@
 #pragma once
 #include <cmath>
 #include <type_traits>
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 
 #include "num/traits.h"
 
@@ -71,30 +68,6 @@ inline S lane(S x, int) {
 template <class S>
 inline void store(S x, S* out) {
     *out = x;
-}
-
-/// Appends src[k] for the set bits k of `bits` (k < L) to dst, in order; returns how many.
-/// On AVX-512 it compresses in a register and stores the whole packet, so dst must have
-/// room for L elements (the lanes past the count are scratch). The register form: a
-/// compress with a memory operand is microcoded on some cores (AMD Zen 4), many times slower.
-template <int L, class T>
-inline int compress_append(const T* src, uint32_t bits, T* dst) {
-#if defined(__AVX512F__)
-    if constexpr (L == 16 && sizeof(T) == 4 && std::is_trivially_copyable<T>::value) {
-        const __m512i v = _mm512_loadu_si512(src);
-        _mm512_storeu_si512(dst, _mm512_maskz_compress_epi32(__mmask16(bits), v));
-        return __builtin_popcount(bits);
-    } else if constexpr (L == 16 && sizeof(T) == 8 && std::is_trivially_copyable<T>::value) {
-        const __m512i lo = _mm512_loadu_si512(src), hi = _mm512_loadu_si512(src + 8);
-        const int nlo = __builtin_popcount(bits & 0xffu);
-        _mm512_storeu_si512(dst, _mm512_maskz_compress_epi64(__mmask8(bits & 0xffu), lo));
-        _mm512_storeu_si512(dst + nlo, _mm512_maskz_compress_epi64(__mmask8(bits >> 8), hi));
-        return nlo + __builtin_popcount(bits >> 8);
-    }
-#endif
-    int n = 0;
-    for (; bits; bits &= bits - 1) dst[n++] = src[__builtin_ctz(bits)];
-    return n;
 }
 
 }  // namespace lmm::detail::num
