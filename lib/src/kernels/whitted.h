@@ -251,8 +251,8 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 for (uint32_t li = 0; li < sc.light_count; ++li) vbar[li][k] = vb[li];
             };
             // Three or more points of a group left: D(P) of all of them in one pass over the
-            // nodes within reach of their box (group_literal), unless too many primitives are
-            // near to list (their segments walk the grid, point by point).
+            // nodes within reach of their box (group_literal), unless more primitives are near
+            // than a near list holds (then their segments walk the grid, point by point).
             for (int gi = 0; gi < groups; ++gi) {
                 const uint32_t left = group_left[gi];
                 if (__builtin_popcount(left) < 3 || group_near[gi].count < 0) continue;
