@@ -27,8 +27,8 @@ struct LightMeshData {
     uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
     // Node certificates (kernels/node_certificates.h), filled while rendering: per used
-    // brick a 2-bit state (cert_empty, cert_busy, cert_done, cert_clear; 16 to a word), per stored node
-    // a bit (32 to a word). Shared by the render threads: atomic words.
+    // brick a 2-bit state (cert_empty, cert_busy, cert_done, cert_clear; 16 to a word), per
+    // stored node a bit (32 to a word). Shared by the render threads: atomic words.
     uint32_t* cert_state;
     uint32_t* cert_bits;
 

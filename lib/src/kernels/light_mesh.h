@@ -487,6 +487,35 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
 
 namespace lmm::detail {
 
+/// Bounding box [*lo, *hi] of the points (px, py, pz) of the lanes in `lanes` (not empty).
+template <class S>
+inline void lanes_box(const S* px, const S* py, const S* pz, uint32_t lanes, Vec3<S>* lo,
+                      Vec3<S>* hi) {
+    const int k0 = __builtin_ctz(lanes);
+    *lo = *hi = Vec3<S>(px[k0], py[k0], pz[k0]);
+    for (uint32_t b = lanes; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        const Vec3<S> p(px[k], py[k], pz[k]);
+        *lo = vmin(*lo, p), *hi = vmax(*hi, p);
+    }
+}
+
+/// Whether the lanes in `lanes` (not empty) share one normal (nx, ny, nz); then *n is it and
+/// *dmin the least P.n over their points (px, py, pz).
+template <class S>
+inline bool lanes_share_plane(const S* px, const S* py, const S* pz, const S* nx, const S* ny,
+                              const S* nz, uint32_t lanes, Vec3<S>* n, S* dmin) {
+    const int k0 = __builtin_ctz(lanes);
+    *n = Vec3<S>(nx[k0], ny[k0], nz[k0]);
+    *dmin = dot(Vec3<S>(px[k0], py[k0], pz[k0]), *n);
+    for (uint32_t b = lanes; b; b &= b - 1) {
+        const int k = __builtin_ctz(b);
+        if (nx[k] != n->x || ny[k] != n->y || nz[k] != n->z) return false;
+        *dmin = std::min(*dmin, dot(Vec3<S>(px[k], py[k], pz[k]), *n));
+    }
+    return true;
+}
+
 /// Primitives near a point or a group of points (near_primitives); count -1: too many, walk
 /// the grid.
 struct NearList {
@@ -511,15 +540,31 @@ num::Mask<Real> near_blocks(const GridData<S>& g, const NearList& near, const Ve
     return blocked;
 }
 
-/// Bits of the lanes whose segment o -> x no primitive of the list blocks (step 3 with
-/// primitives near, as lmm_visibility forms it).
+/// Lanes whose segment o -> x some primitive of the list blocks (step 3 with primitives near,
+/// the segment formed as lmm_visibility forms it).
 template <class Real, class S>
-uint32_t segments_clear(const GridData<S>& g, const NearList& near, const Vec3<Real>& o,
-                        const Vec3<Real>& x) {
+num::Mask<Real> segments_blocked(const GridData<S>& g, const NearList& near,
+                                 const Vec3<Real>& o, const Vec3<Real>& x) {
     const Vec3<Real> d = x - o;
     const Real len = length(d);
     const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
-    return num::bits(!near_blocks(g, near, o, dir, len));
+    return near_blocks(g, near, o, dir, len);
+}
+
+/// Each lane's segment origin P + ng spawn_offset, formed in numbers as lmm_visibility forms
+/// it (one point at a time), so that the rounding is the same.
+template <class Real, class S>
+Vec3<Real> segment_origins(const GridData<S>& g, const Vec3<Real>& P, const Vec3<Real>& ng) {
+    constexpr int L = num::lanes<Real>;
+    alignas(64) S px[L], py[L], pz[L], gx[L], gy[L], gz[L];
+    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+    num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+    for (int k = 0; k < L; ++k) {
+        const Vec3<S> o =
+            Vec3<S>(px[k], py[k], pz[k]) + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
+        px[k] = o.x, py[k] = o.y, pz[k] = o.z;
+    }
+    return Vec3<Real>(num::load<Real>(px), num::load<Real>(py), num::load<Real>(pz));
 }
 
 struct LmmCounters {
@@ -625,12 +670,10 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     };
     int tested = 0;
     // The front node: the node nearest P + n r / 2 (front_node_near's first try), the likeliest
-    // in D(P). When it passes steps 1-2, is visible, and its bytes are known common to every
-    // candidate (the group probe) or it is certified (node_certificates.h), it settles P.
-    // A point the group probe left (`given`) had its front node tried there, with the same
-    // tests: it would fail again.
-    const bool certifiable = shortcuts && own_mode != own_tested && has_sides(g.prims[own]);
-    if (!given && ((known && nn != 0) || certifiable)) {
+    // in D(P). When it passes steps 1-2, is visible and is certified (node_certificates.h), it
+    // settles P. A point the group probe left (`given`) had its front node tried there, with
+    // the same tests: it would fail again.
+    if (!given && shortcuts && own_mode != own_tested && has_sides(g.prims[own])) {
         // The front node, by front_node_packet on numbers (a packet of one).
         S fx, fy, fz;
         const bool passes = front_node_packet<S, S>(lm, P, n, true,
@@ -640,21 +683,15 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         const Vec3<S> x = lm.node(at[0], at[1], at[2]);
         uint32_t ub = 0;
         const int64_t f = passes ? lm.find(at[0], at[1], at[2], &ub) : -1;
-        const uint8_t* bytes = f < 0 ? nullptr : known;
-        bool certified = false, clear = false;
-        if (f >= 0 && !bytes && certifiable) {
-            const int slot = ((at[2] & 3) * 4 + (at[1] & 3)) * 4 + (at[0] & 3);
-            const uint32_t st = certificates_ready<Real>(g, lm, ub, slot);
-            certified = st != cert_empty && node_certified(lm, uint32_t(f));
-            clear = certified && st == cert_clear;
-            if (certified) bytes = lm.q + size_t(f) * lm.lights;
-        }
-        if (bytes) {
+        const int slot = ((at[2] & 3) * 4 + (at[1] & 3)) * 4 + (at[0] & 3);
+        const uint32_t st = f < 0 ? cert_empty : certificates_ready<Real>(g, lm, ub, slot);
+        if (st != cert_empty && node_certified(lm, uint32_t(f))) {
             for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
             nc = 1;
-            if (nn == 0 || clear || visible(0)) {
+            if (nn == 0 || st == cert_clear || visible(0)) {
                 ++cnt.points;
-                cnt.certified += certified ? 1 : 0;
+                ++cnt.certified;
+                const uint8_t* bytes = lm.q + size_t(f) * lm.lights;
                 for (uint32_t li = 0; li < lm.lights; ++li)
                     vbar[li] = byte_visibility<S>(bytes[li]);
                 return 1;
@@ -819,21 +856,18 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                        LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
-    alignas(64) S px[L], py[L], pz[L], box[6][L], ox[L], oy[L], oz[L], gx[L], gy[L], gz[L];
+    alignas(64) S px[L], py[L], pz[L], box[6][L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
-    num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
     for (int k = 0; k < L; ++k) {
         // Lanes outside `lanes` get an empty box.
         int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};
-        const Vec3<S> p(px[k], py[k], pz[k]);
-        if ((lanes >> k) & 1) candidate_box(lm, p, p, lo, hi);
+        if ((lanes >> k) & 1) {
+            const Vec3<S> p(px[k], py[k], pz[k]);
+            candidate_box(lm, p, p, lo, hi);
+        }
         for (int a = 0; a < 3; ++a) box[a][k] = S(lo[a]), box[3 + a][k] = S(hi[a]);
-        // Segment origins in numbers, as lmm_visibility forms them, so that the rounding is
-        // the same.
-        const Vec3<S> o = p + Vec3<S>(gx[k], gy[k], gz[k]) * g.spawn_offset;
-        ox[k] = o.x, oy[k] = o.y, oz[k] = o.z;
     }
-    const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+    const Vec3<Real> ov = segment_origins(g, P, ng);
     const Real lo_i = num::load<Real>(box[0]), lo_j = num::load<Real>(box[1]),
                lo_k = num::load<Real>(box[2]), hi_i = num::load<Real>(box[3]),
                hi_j = num::load<Real>(box[4]), hi_k = num::load<Real>(box[5]);
@@ -862,11 +896,8 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             num::Mask<Real> seen = ok;
             if (near.count != 0) {
                 // Step 3, as lmm_visibility's packets test it, for the lanes' segments to x.
-                const Vec3<Real> d = x - ov;
-                const Real len = length(d);
-                const Vec3<Real> dir = d * (num::constant<Real>(1.0) / len);
                 cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
-                seen = ok & !near_blocks(g, near, ov, dir, len);
+                seen = ok & !segments_blocked(g, near, ov, x);
                 if (num::none(seen)) return;
             }
             m = m + num::select(seen, one, zero);
@@ -992,29 +1023,22 @@ uint32_t front_segments_clear(const GridData<S>& g, const LightMeshData<S>& lm,
                               const NearList& near, const Vec3<Real>& P, const Vec3<Real>& ng,
                               const S* cx, const S* cy, const S* cz, uint32_t lanes) {
     constexpr int L = num::lanes<Real>;
-    alignas(64) S px[L], py[L], pz[L], gx[L], gy[L], gz[L];
-    alignas(64) S ox[L], oy[L], oz[L], xx[L], xy[L], xz[L];
-    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
-    num::store(ng.x, gx), num::store(ng.y, gy), num::store(ng.z, gz);
+    alignas(64) S xx[L], xy[L], xz[L];
     const int t = __builtin_ctz(lanes);
-    for (int k = 0; k < L; ++k) {  // lanes outside `lanes`: any finite segment
+    for (int k = 0; k < L; ++k) {  // lanes outside `lanes`: any stored node
         const int at = ((lanes >> k) & 1) ? k : t;
-        // In scalars, as lmm_visibility forms its segments, so that the rounding is the same.
-        const Vec3<S> o =
-            Vec3<S>(px[at], py[at], pz[at]) + Vec3<S>(gx[at], gy[at], gz[at]) * g.spawn_offset;
         const Vec3<S> xn = lm.node(int32_t(cx[at]), int32_t(cy[at]), int32_t(cz[at]));
-        ox[k] = o.x, oy[k] = o.y, oz[k] = o.z, xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
+        xx[k] = xn.x, xy[k] = xn.y, xz[k] = xn.z;
     }
-    const Vec3<Real> ov(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
     const Vec3<Real> xv(num::load<Real>(xx), num::load<Real>(xy), num::load<Real>(xz));
-    return lanes & segments_clear(g, near, ov, xv);
+    return lanes & num::bits(!segments_blocked(g, near, segment_origins(g, P, ng), xv));
 }
 
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
 /// of it (so that `own_mode` is common): one near-primitive query and one class walk over
 /// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
-/// the lanes it settles and returns their bits; the others need lmm_visibility, which takes
-/// the group's near list from `near`.
+/// the lanes it settles and returns their bits; the others go to the group pass
+/// (group_literal) or lmm_visibility, which take the group's near list from `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
@@ -1024,13 +1048,8 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
     num::store(n.x, nx), num::store(n.y, ny), num::store(n.z, nz);
-    Vec3<S> plo(px[__builtin_ctz(group)], py[__builtin_ctz(group)], pz[__builtin_ctz(group)]);
-    Vec3<S> phi = plo;
-    for (uint32_t b = group; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        const Vec3<S> p(px[k], py[k], pz[k]);
-        plo = vmin(plo, p), phi = vmax(phi, p);
-    }
+    Vec3<S> plo, phi;
+    lanes_box(px, py, pz, group, &plo, &phi);
     if (!near_ready)
         near.count = near_primitives(g, plo, phi, near_radius(g, lm), own,
                                      own_mode == own_tested, near.ids);
@@ -1046,17 +1065,10 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
         ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, inside_of);
     } else if (!ref) {
         // The class boxes are loose: on a plane, test the group's nodes themselves.
-        const int k0 = __builtin_ctz(group);
-        const Vec3<S> n0(nx[k0], ny[k0], nz[k0]);
-        bool planar = true;
-        S dmin = dot(Vec3<S>(px[k0], py[k0], pz[k0]), n0);
-        for (uint32_t b = group; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
-            planar = planar && nx[k] == n0.x && ny[k] == n0.y && nz[k] == n0.z;
-            dmin = std::min(dmin, dot(Vec3<S>(px[k], py[k], pz[k]), n0));
-        }
+        Vec3<S> n0;
+        S dmin;
         const Prim<S>& op = g.prims[own];
-        if (planar) {
+        if (lanes_share_plane(px, py, pz, nx, ny, nz, group, &n0, &dmin)) {
             ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
         } else if (own_mode == own_free && (op.kind == prim_sphere || op.kind == prim_box)) {
             // Points on the outside of a convex solid (own_free: seen from outside).
@@ -1114,8 +1126,9 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
 /// The LMM shortcuts for lanes whose points lie on one primitive, on one side of it (so that
 /// `own_mode` is common). Lanes whose front node is certified (node_certificates.h) and
 /// visible settle with its bytes; the others go through lmm_group_walk. Fills
-/// vbar[light][lane] of the lanes it settles and returns their bits; the others need
-/// lmm_visibility, which takes the group's near list from `near`.
+/// vbar[light][lane] of the lanes it settles and returns their bits; the others go to the
+/// group pass (group_literal) or lmm_visibility, which take the group's near list from
+/// `near`.
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
                          const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
@@ -1183,13 +1196,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     }
     alignas(64) S px[L], py[L], pz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
-    const int k0 = __builtin_ctz(group);
-    Vec3<S> plo(px[k0], py[k0], pz[k0]), phi = plo;
-    for (uint32_t b = group; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        const Vec3<S> p(px[k], py[k], pz[k]);
-        plo = vmin(plo, p), phi = vmax(phi, p);
-    }
+    Vec3<S> plo, phi;
+    lanes_box(px, py, pz, group, &plo, &phi);
     near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, false, near.ids);
     near.common = nullptr;
     if (near.count < 0) return 0;

@@ -257,17 +257,10 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 const uint32_t left = group_left[gi];
                 if (__builtin_popcount(left) < 3 || group_near[gi].count < 0) continue;
                 const int k0 = __builtin_ctz(left);
-                Vec3<S> plo(px[k0], py[k0], pz[k0]), phi = plo;
-                const Vec3<S> n0(nsx[k0], nsy[k0], nsz[k0]);
-                bool planar = true;
-                S dmin = dot(plo, n0);
-                for (uint32_t b = left; b; b &= b - 1) {
-                    const int k = __builtin_ctz(b);
-                    const Vec3<S> p(px[k], py[k], pz[k]);
-                    plo = vmin(plo, p), phi = vmax(phi, p);
-                    planar = planar && nsx[k] == n0.x && nsy[k] == n0.y && nsz[k] == n0.z;
-                    dmin = std::min(dmin, dot(p, n0));
-                }
+                Vec3<S> plo, phi, n0;
+                S dmin;
+                lanes_box(px, py, pz, left, &plo, &phi);
+                const bool planar = lanes_share_plane(px, py, pz, nsx, nsy, nsz, left, &n0, &dmin);
                 const int om = own_mode(k0);
                 from_mesh |= group_literal<Real>(
                     g, *cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin, group_near[gi], P, ns,

@@ -56,10 +56,10 @@ inline std::enable_if_t<(Traits<Real>::lanes > 1), typename Traits<Real>::Mask> 
     } else {
         static_assert(Traits<Real>::lanes <= 16, "lane bits beyond 2^16");
         alignas(64) static constexpr float inv_pow2[16] = {
-            1.0f,        0.5f,         0.25f,        0.125f,        0.0625f,       0.03125f,
-            0.015625f,   0.0078125f,   0.00390625f,  0.001953125f,  0.0009765625f, 0.00048828125f,
-            0.000244140625f, 0.0001220703125f, 0.00006103515625f, 0.000030517578125f};
-        const Real t = xsimd::floor(Real(static_cast<float>(bits)) * Real::load_aligned(inv_pow2));
+            0x1p0f,  0x1p-1f,  0x1p-2f,  0x1p-3f,  0x1p-4f,  0x1p-5f,  0x1p-6f,  0x1p-7f,
+            0x1p-8f, 0x1p-9f, 0x1p-10f, 0x1p-11f, 0x1p-12f, 0x1p-13f, 0x1p-14f, 0x1p-15f};
+        const Real scaled = Real(static_cast<float>(bits)) * Real::load_aligned(inv_pow2);
+        const Real t = xsimd::floor(scaled);
         return t != xsimd::floor(t * Real(0.5f)) * Real(2.0f);
     }
 }
