@@ -665,7 +665,7 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     };
     auto settle_known = [&]() {
         ++cnt.points;
-        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(known[li]) / S(255);
+        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = byte_visibility<S>(known[li]);
         return 1;
     };
     int tested = 0;
@@ -765,7 +765,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     if (nn == 0) {
         // No primitive can block: D(P) is every candidate.
         if (uniform) {
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li)
+                vbar[li] = byte_visibility<S>(common.ref[li]);
             return 1;
         }
         with_light_count(lm.lights, [&](auto fixed) {
@@ -789,7 +790,8 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         uint32_t seen = visible(base);
         if (uniform) {
             if (!seen) continue;
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = S(common.ref[li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li)
+                vbar[li] = byte_visibility<S>(common.ref[li]);
             return 1;
         }
         m += __builtin_popcount(seen);
@@ -1100,7 +1102,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
         cnt.node_tests += uint64_t(__builtin_popcount(tested));
         for (uint32_t b = clear; b; b &= b - 1) {
             const int k = __builtin_ctz(b);
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(ref[li]);
         }
         cnt.points += uint64_t(__builtin_popcount(clear));
         return clear;
@@ -1116,7 +1118,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
             if (!front_node_near(lm, p, Vec3<S>(nx[k], ny[k], nz[k]), klo, khi, inside_of))
                 continue;
         }
-        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = S(ref[li]) / S(255);
+        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(ref[li]);
         settled |= 1u << k;
     }
     cnt.points += uint64_t(__builtin_popcount(settled));
