@@ -1,7 +1,7 @@
 // Node certificates (kernels/node_certificates.h), the shortcut that settles a point by one
-// certified visible node: every certificate a render fills holds by brute force (exactly one
-// primitive within r, and every stored node within 2r on the node's side of it stores the same
-// bytes), renders use them, and recomputing the mesh for a moved light forgets them (the
+// certified node: every certificate a render fills holds by brute force (exactly one primitive
+// within r + 3 spawn offsets, the reach of a segment to the node, and every stored node within
+// 2r on the node's side of it stores the same bytes), renders use them, and recomputing the mesh for a moved light forgets them (the
 // picture equals a fresh build's). That pictures stay bit-identical to the literal algorithm
 // is image_compare_test's LmmShortcutsChangeNoBit.
 #include <gtest/gtest.h>
@@ -78,7 +78,7 @@ double box_distance2(const detail::Prim<S>& p, const Vec3<S>& x) {
 }
 
 struct CertCheck {
-    uint64_t bricks_done = 0, bricks_clear = 0, certified = 0, checked = 0, violations = 0;
+    uint64_t bricks_done = 0, certified = 0, checked = 0, violations = 0;
     std::string first;
 };
 
@@ -89,19 +89,19 @@ CertCheck check_certificates(const detail::GridData<S>& g, const detail::LightMe
                              size_t sample) {
     CertCheck out;
     const double tol = double(detail::certificate_tolerance(lm));
-    const double near_r = double(lm.r) + tol, R = 2 * double(lm.r) + tol;
+    // The reach of a segment to the node (r + 3 spawn offsets), with the tolerance.
+    const double near_r = double(lm.r) + 3 * double(g.spawn_offset) + tol,
+                 R = 2 * double(lm.r) + tol;
     const int32_t span = int32_t(std::floor(R / double(lm.h)));
     struct Node {
         int32_t i, j, k;
         uint32_t idx;
-        bool clear;  // its brick is cert_clear
     };
     std::vector<Node> certified;
     for (uint32_t ub = 0; ub < lm.bricks; ++ub) {
         const uint32_t st = (lm.cert_state[ub >> 4] >> (2 * (ub & 15))) & 3u;
-        if (st != detail::cert_done && st != detail::cert_clear) continue;
+        if (st != detail::cert_done) continue;
         ++out.bricks_done;
-        out.bricks_clear += st == detail::cert_clear;
         int32_t bc[3];
         lm.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
         uint32_t idx = lm.node_first[ub];
@@ -109,7 +109,7 @@ CertCheck check_certificates(const detail::GridData<S>& g, const detail::LightMe
             if (!((lm.node_mask[ub] >> s) & 1)) continue;
             if ((lm.cert_bits[idx >> 5] >> (idx & 31)) & 1u)
                 certified.push_back({4 * bc[0] + (s & 3), 4 * bc[1] + ((s >> 2) & 3),
-                                     4 * bc[2] + (s >> 4), idx, st == detail::cert_clear});
+                                     4 * bc[2] + (s >> 4), idx});
             ++idx;
         }
     }
@@ -125,7 +125,8 @@ CertCheck check_certificates(const detail::GridData<S>& g, const detail::LightMe
     for (const Node& nd : certified) {
         ++out.checked;
         const Vec3<S> x = lm.node(nd.i, nd.j, nd.k);
-        // Exactly one primitive within r (bounding box; a sphere also by its centre).
+        // Exactly one primitive within the reach of a segment (bounding box; a sphere also by its
+        // centre): so no other can block a segment to the node.
         int count = 0;
         uint32_t pid = 0;
         for (uint32_t id = 0; id < g.prim_count; ++id) {
@@ -147,46 +148,6 @@ CertCheck check_certificates(const detail::GridData<S>& g, const detail::LightMe
             continue;
         }
         const double sg = sx > 0 ? 1 : -1;
-        if (nd.clear) {
-            // No other primitive within 2r + spawn offsets (by bounding box; a sphere also by its
-            // surface) may reach to this node's side of p.
-            const double reach = 2 * double(lm.r) + 3 * double(g.spawn_offset) + tol;
-            for (uint32_t id = 0; id < g.prim_count; ++id) {
-                if (id == pid) continue;
-                const detail::Prim<S>& q = g.prims[id];
-                if (box_distance2(q, x) > reach * reach) continue;
-                if (q.kind == detail::prim_sphere && side_of(q, x) > reach) continue;
-                // The extremes of the side over q's bounding box: a plane's at the corners, a
-                // sphere's at the box point nearest its centre and the farthest corner, a box's
-                // on a 5 x 5 x 5 sample.
-                double lo = HUGE_VAL, hi = -HUGE_VAL;
-                auto at = [&](double fx, double fy, double fz) {
-                    const Vec3<S> y(S(double(q.lo.x) + fx * (double(q.hi.x) - double(q.lo.x))),
-                                    S(double(q.lo.y) + fy * (double(q.hi.y) - double(q.lo.y))),
-                                    S(double(q.lo.z) + fz * (double(q.hi.z) - double(q.lo.z))));
-                    const double v = side_of(p, y);
-                    lo = std::min(lo, v), hi = std::max(hi, v);
-                };
-                for (int u = 0; u <= 4; ++u)
-                    for (int v = 0; v <= 4; ++v)
-                        for (int w = 0; w <= 4; ++w) at(u / 4.0, v / 4.0, w / 4.0);
-                if (p.kind == detail::prim_sphere) {
-                    Vec3<S> c = p.a;
-                    for (int a = 0; a < 3; ++a) {
-                        const S v = std::min(std::max(c[a], q.lo[a]), q.hi[a]);
-                        c = Vec3<S>(a == 0 ? v : c.x, a == 1 ? v : c.y, a == 2 ? v : c.z);
-                    }
-                    lo = std::min(lo, side_of(p, c));
-                }
-                if (sg > 0 ? hi > -tol : lo < tol)
-                    fail("brick of node (" + std::to_string(nd.i) + "," + std::to_string(nd.j) +
-                         "," + std::to_string(nd.k) + ") marked clear, but primitive " +
-                         std::to_string(id) + " reaches its side (own " + std::to_string(pid) +
-                         " kind " + std::to_string(p.kind) + ", side " + std::to_string(sg) +
-                         ", q kind " + std::to_string(q.kind) + ", range " + std::to_string(lo) +
-                         " .. " + std::to_string(hi) + ", tol " + std::to_string(tol) + ")");
-            }
-        }
         const uint8_t* qx = lm.q + size_t(nd.idx) * lm.lights;
         for (int32_t k = nd.k - span; k <= nd.k + span; ++k)
             for (int32_t j = nd.j - span; j <= nd.j + span; ++j)
@@ -246,16 +207,15 @@ void expect_sound(const SceneDesc& sc, Path path, size_t sample, const std::stri
     EXPECT_GT(frame.stats.lmm_certified_points, 0u) << name << ": no point used a certificate";
     const CertCheck c = check_certificates(detail::grid_data<S>(prep.grid.data),
                                            detail::light_mesh_data<S>(prep.mesh.data), sample);
-    std::printf("%s %s: %llu bricks certified (%llu clear), %llu nodes certified, %llu checked, "
+    std::printf("%s %s: %llu bricks certified, %llu nodes certified, %llu checked, "
                 "%llu points settled by one of %llu\n",
                 name.c_str(), path == Path::simd ? "simd" : "reference",
-                (unsigned long long)c.bricks_done, (unsigned long long)c.bricks_clear,
+                (unsigned long long)c.bricks_done,
                 (unsigned long long)c.certified,
                 (unsigned long long)c.checked,
                 (unsigned long long)frame.stats.lmm_certified_points,
                 (unsigned long long)frame.stats.lmm_points);
     EXPECT_GT(c.certified, 0u) << name;
-    EXPECT_GT(c.bricks_clear, 0u) << name;
     EXPECT_EQ(c.violations, 0u) << name << ": " << c.first;
 }
 

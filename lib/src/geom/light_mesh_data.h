@@ -5,9 +5,8 @@
 
 namespace lmm::detail {
 
-/// States of a brick's node certificates (kernels/node_certificates.h). cert_clear: done, and
-/// no other primitive can block a segment from a point to a certified node of the brick.
-enum : uint32_t { cert_empty = 0, cert_busy = 1, cert_clear = 2, cert_done = 3 };
+/// States of a brick's node certificates (kernels/node_certificates.h).
+enum : uint32_t { cert_empty = 0, cert_busy = 1, cert_done = 2 };
 
 template <class S>
 struct LightMeshData {
@@ -27,7 +26,7 @@ struct LightMeshData {
     uint32_t* brick_class;
     uint8_t* q;                   // lights bytes per stored node
     // Node certificates (kernels/node_certificates.h), filled while rendering: per used
-    // brick a 2-bit state (cert_empty, cert_busy, cert_done, cert_clear; 16 to a word), per
+    // brick a 2-bit state (cert_empty, cert_busy, cert_done; 16 to a word), per
     // stored node a bit (32 to a word). Shared by the render threads: atomic words.
     uint32_t* cert_state;
     uint32_t* cert_bits;

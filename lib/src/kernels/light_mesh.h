@@ -618,6 +618,25 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
     const uint8_t* qp[max_candidates];
     int32_t lo[3], hi[3];
     candidate_box(lm, P, P, lo, hi);
+    // The front node: the node nearest P + n r / 2 (front_node_near's first try), the likeliest
+    // in D(P). When it passes steps 1-2 and is certified (node_certificates.h: then it is
+    // visible), it settles P. A point the group probe left (`given`) had its front node tried
+    // there, with the same tests: it would fail again.
+    if (!given && shortcuts && own_mode != own_tested && has_sides(g.prims[own])) {
+        // The front node, by front_node_packet on numbers (a packet of one).
+        S fx, fy, fz;
+        const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
+        const bool passes = front_node_packet<S, S>(lm, P, n, true, inside_of, &fx, &fy, &fz) != 0;
+        uint32_t ub = 0;
+        const int64_t f = passes ? lm.find(int32_t(fx), int32_t(fy), int32_t(fz), &ub) : -1;
+        if (f >= 0 && certificates_ready<Real>(g, lm, ub) && node_certified(lm, uint32_t(f))) {
+            ++cnt.points;
+            ++cnt.certified;
+            const uint8_t* bytes = lm.q + size_t(f) * lm.lights;
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li] = byte_visibility<S>(bytes[li]);
+            return 1;
+        }
+    }
     NearList local;
     const NearList* nl = &local;
     if (shortcuts) {
@@ -669,36 +688,6 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         return 1;
     };
     int tested = 0;
-    // The front node: the node nearest P + n r / 2 (front_node_near's first try), the likeliest
-    // in D(P). When it passes steps 1-2, is visible and is certified (node_certificates.h), it
-    // settles P. A point the group probe left (`given`) had its front node tried there, with
-    // the same tests: it would fail again.
-    if (!given && shortcuts && own_mode != own_tested && has_sides(g.prims[own])) {
-        // The front node, by front_node_packet on numbers (a packet of one).
-        S fx, fy, fz;
-        const bool passes = front_node_packet<S, S>(lm, P, n, true,
-                                                    inside_only ? &g.prims[own] : nullptr, &fx,
-                                                    &fy, &fz) != 0;
-        const int32_t at[3] = {int32_t(fx), int32_t(fy), int32_t(fz)};
-        const Vec3<S> x = lm.node(at[0], at[1], at[2]);
-        uint32_t ub = 0;
-        const int64_t f = passes ? lm.find(at[0], at[1], at[2], &ub) : -1;
-        const int slot = ((at[2] & 3) * 4 + (at[1] & 3)) * 4 + (at[0] & 3);
-        const uint32_t st = f < 0 ? cert_empty : certificates_ready<Real>(g, lm, ub, slot);
-        if (st != cert_empty && node_certified(lm, uint32_t(f))) {
-            for (int k = 0; k < L; ++k) xs[k] = x.x, ys[k] = x.y, zs[k] = x.z;
-            nc = 1;
-            if (nn == 0 || st == cert_clear || visible(0)) {
-                ++cnt.points;
-                ++cnt.certified;
-                const uint8_t* bytes = lm.q + size_t(f) * lm.lights;
-                for (uint32_t li = 0; li < lm.lights; ++li)
-                    vbar[li] = byte_visibility<S>(bytes[li]);
-                return 1;
-            }
-            nc = 0;
-        }
-    }
     for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
         for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
             for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
@@ -1126,11 +1115,11 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
 }
 
 /// The LMM shortcuts for lanes whose points lie on one primitive, on one side of it (so that
-/// `own_mode` is common). Lanes whose front node is certified (node_certificates.h) and
-/// visible settle with its bytes; the others go through lmm_group_walk. Fills
+/// `own_mode` is common). Lanes whose front node is certified (node_certificates.h: then it is
+/// visible) settle with its bytes; the others go through lmm_group_walk. Fills
 /// vbar[light][lane] of the lanes it settles and returns their bits; the others go to the
 /// group pass (group_literal) or lmm_visibility, which take the group's near list from
-/// `near`.
+/// `near` (the walk's).
 template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
                          const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
@@ -1143,8 +1132,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
-    const uint8_t* lane_q[L];
-    uint32_t certified = 0, clear = 0;  // clear: no segment test needed (cert_clear)
+    uint32_t certified = 0;
     // The lanes' front nodes mostly share a brick or two: the lanes of one brick are found by
     // one packet compare and the brick is looked up once for them.
     const Real quarter(S(0.25));
@@ -1163,10 +1151,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
                                                (bc.z == Real(S(bk))));
         todo &= ~same;
         const int64_t ub = lm.find_brick(bi, bj, bk);
-        if (ub < 0) continue;
-        const uint32_t state =
-            certificates_ready<Real>(g, lm, uint32_t(ub), int(slots[k0]));
-        if (state == cert_empty) continue;
+        if (ub < 0 || !certificates_ready<Real>(g, lm, uint32_t(ub))) continue;
         const uint64_t mask = lm.node_mask[ub];
         const uint32_t first = lm.node_first[ub];
         for (uint32_t b = same; b; b &= b - 1) {
@@ -1176,44 +1161,16 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             const uint32_t idx =
                 first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
             if (!node_certified(lm, idx)) continue;
-            lane_q[k] = lm.q + size_t(idx) * lm.lights;
+            const uint8_t* q = lm.q + size_t(idx) * lm.lights;
+            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(q[li]);
             certified |= 1u << k;
         }
-        if (state == cert_clear) clear |= certified & same;
     }
-    if (!certified)
-        return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
-    auto settle = [&](uint32_t lanes_settled) {
-        for (uint32_t b = lanes_settled; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
-            for (uint32_t li = 0; li < lm.lights; ++li)
-                vbar[li][k] = byte_visibility<S>(lane_q[k][li]);
-        }
-        cnt.points += uint64_t(__builtin_popcount(lanes_settled));
-        cnt.certified += uint64_t(__builtin_popcount(lanes_settled));
-    };
-    if (clear == group) {  // every lane settled, no segment to test
-        settle(clear);
-        return clear;
-    }
-    alignas(64) S px[L], py[L], pz[L];
-    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
-    Vec3<S> plo, phi;
-    lanes_box(px, py, pz, group, &plo, &phi);
-    near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, false, near.ids);
-    near.common = nullptr;
-    if (near.count < 0) return 0;
-    uint32_t settled = certified;
-    const uint32_t to_test = certified & ~clear;
-    if (near.count > 0 && to_test) {
-        settled = clear | front_segments_clear(g, lm, near, P, ng, cx, cy, cz, to_test);
-        cnt.node_tests += uint64_t(__builtin_popcount(to_test));
-    }
-    settle(settled);
-    const uint32_t rest = group & ~settled;
-    if (!rest) return settled;
-    // The group's near list serves the rest (a superset of theirs).
-    return settled | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, true, cnt);
+    cnt.points += uint64_t(__builtin_popcount(certified));
+    cnt.certified += uint64_t(__builtin_popcount(certified));
+    const uint32_t rest = group & ~certified;
+    if (!rest) return certified;
+    return certified | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, false, cnt);
 }
 
 }  // namespace lmm::detail

@@ -1,24 +1,28 @@
 // Node certificates: an exact shortcut of D(P) that spares the group probe its brick walk.
 //
-// A stored node x is certified when exactly one primitive p comes within r of it (by bounding
-// box, and for a sphere by its centre) and every stored node y within 2r of x that is not
-// clearly on the other side of p's surface (the other side of its plane, or the other of
-// inside and outside a sphere or box) stores x's bytes. Let P be a point on its own primitive
-// (flat shaded or a convex solid) and x a node of D(P) that is certified. P lies within r of
-// x, so its primitive is the one p. Every candidate of P lies within r of P, so within 2r of
-// x, and on P's side of p: in front of P's tangent plane, which for a plane is p's side and for
-// a convex solid its outside; from inside a solid D(P) holds inside nodes only (p blocks the
-// rest). So all of D(P) stores x's bytes and vbar = q(x) / 255, bit for bit the literal mean:
-// one visible node settles P, without the walk over the bricks around it.
+// A stored node x is certified when exactly one primitive p comes within r + 3 spawn offsets
+// of it (by bounding box, and for a sphere by its centre) and every stored node y within 2r
+// of x that is not clearly on the other side of p's surface (the other side of its plane, or
+// the other of inside and outside a sphere or box) stores x's bytes. Let P be a point on its
+// own primitive (flat shaded or a convex solid) and x a node of D(P) that is certified. P lies
+// within r of x, so its primitive is the one p. Every candidate of P lies within r of P, so
+// within 2r of x, and on P's side of p: in front of P's tangent plane, which for a plane is
+// p's side and for a convex solid its outside; from inside a solid D(P) holds inside nodes
+// only (p blocks the rest). So all of D(P) stores x's bytes and vbar = q(x) / 255, bit for bit
+// the literal mean: one visible node settles P, without the walk over the bricks around it.
+//
+// And x is visible from P: the segment from P's offset origin to x lies within r + spawn
+// offset of x (both its ends do, and a ball is convex), so only a primitive that comes that
+// near could block it, and that is p alone, which cannot (OwnMode: a plane or the outside of a
+// convex solid does not block nodes in front of P; from inside a solid, only inside nodes are
+// candidates). A certified node needs no segment test and its point no near-primitive list.
 //
 // Certificates are filled lazily, a brick at a time, by the render thread that first asks
-// for a node of the brick: a 2-bit state per brick (empty, busy, done, clear; atomic, 16
-// bricks to a 32-bit word) and a bit per stored node, in the light mesh block (LightMeshData).
-// Clear means that no other primitive can block a segment from a point to a certified node of
-// the brick, so the point needs no segment test. Certificates read the bytes of the bricks
-// around, so light_mesh_compute empties the states of the bricks it computes, and a render
-// needs every brick computed (as it does anyway). A thread that finds a brick busy does
-// without.
+// for a node of the brick: a 2-bit state per brick (empty, busy, done; atomic, 16 bricks to a
+// 32-bit word) and a bit per stored node, in the light mesh block (LightMeshData).
+// Certificates read the bytes of the bricks around, so light_mesh_compute empties the states
+// of the bricks it computes, and a render needs every brick computed (as it does anyway). A
+// thread that finds a brick busy does without.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -156,16 +160,12 @@ void set_node_bits(const LightMeshData<S>& lm, uint32_t ub, uint64_t slots, bool
 }
 
 /// Computes the certificates of used brick ub (its bits in cert_bits; see the top of file).
-/// Returns whether no other primitive can block a segment from a point to a certified node of
-/// the brick (cert_clear). When that holds for the key of the node asking (asking_slot) but
-/// not for some other key, the other key's certificates are dropped so that the brick is
-/// clear: the asking node's side is the side the brick's nodes are asked from.
 template <class Real, class S>
-bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub,
-                   int asking_slot) {
+void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
     constexpr int max_keys = 4;
     const S tol = certificate_tolerance(lm);
-    const S R = S(2) * lm.r + tol, R2 = R * R, near_r = lm.r + tol;
+    // near_r: the reach of a segment to a node (near_radius) with the tolerance.
+    const S R = S(2) * lm.r + tol, R2 = R * R, near_r = near_radius(g, lm) + tol;
     const uint32_t L = lm.lights;
     int32_t bc[3];
     lm.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
@@ -181,7 +181,7 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
     const Vec3<S> box1 = slot_position(lm, bc[0], bc[1], bc[2], 63);
     uint32_t ids[max_near];
     const int count = near_primitives(g, box0, box1, near_r, ~0u, true, ids);
-    if (count <= 0) return false;
+    if (count <= 0) return;
     uint64_t once = 0, twice = 0, slot_of[max_near];
     for (int i = 0; i < count; ++i) {
         const Prim<S>& p = g.prims[ids[i]];
@@ -316,68 +316,33 @@ bool certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                 }
     uint64_t cert = 0;  // slots of certified nodes
     for (int k = 0; k < nkeys; ++k) cert |= keys[k].live;
-    // Clear: a segment from a point P to a certified node x stays on P's side of its primitive
-    // and within r + spawn offset of P, so within 2r + spawn offset of x; every other primitive
-    // that near lies clearly on the other side of the primitive of each key with certified nodes.
-    bool clear = cert != 0;
-    if (clear) {
-        uint32_t far_ids[max_near];
-        const int far = near_primitives(g, box0, box1, S(2) * lm.r + S(3) * g.spawn_offset + tol,
-                                        ~0u, true, far_ids);
-        uint32_t key_clear = 0;
-        for (int k = 0; far >= 0 && k < nkeys; ++k) {
-            bool ok = keys[k].live != 0;
-            for (int i = 0; ok && i < far; ++i) {
-                const Prim<S>& q = g.prims[far_ids[i]];
-                if (&q == keys[k].side_of.p) continue;
-                S lo, hi;
-                keys[k].side_of.range(q.lo, q.hi, &lo, &hi);
-                ok = keys[k].side > 0 ? hi <= -tol : lo >= tol;
-            }
-            if (ok) key_clear |= 1u << k;
-        }
-        int asking = -1;
-        for (int k = 0; k < nkeys; ++k)
-            if (asking_slot >= 0 && ((keys[k].live >> asking_slot) & 1)) asking = k;
-        if (asking >= 0 && ((key_clear >> asking) & 1)) {
-            cert = 0;
-            for (int k = 0; k < nkeys; ++k)
-                if ((key_clear >> k) & 1) cert |= keys[k].live;
-        } else {
-            for (int k = 0; clear && k < nkeys; ++k)
-                clear = !keys[k].live || ((key_clear >> k) & 1);
-        }
-    }
     // Slot bits to node bits (node index order), one atomic or per word.
     set_node_bits(lm, ub, cert, true);
-    return clear;
 }
 
-/// The state of used brick ub's certificates once they are there (cert_done or cert_clear),
-/// computing them first when nobody has (for the node in asking_slot); cert_empty while
-/// another thread computes them.
+/// Whether used brick ub's certificates are there, computing them first when nobody has;
+/// false while another thread computes them.
 template <class Real, class S>
-uint32_t certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub,
-                            int asking_slot) {
+bool certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub) {
     uint32_t* word = &lm.cert_state[ub >> 4];
     const int shift = 2 * int(ub & 15);
     uint32_t w = atomic::load_acquire(word);
     const uint32_t st = (w >> shift) & 3u;
-    if (st == cert_done || st == cert_clear) return st;
-    if (st == cert_busy) return cert_empty;
+    if (st == cert_done) return true;
+    if (st == cert_busy) return false;
     // Claim the brick: set its state to busy unless another thread did first.
     do {
-        if (((w >> shift) & 3u) != cert_empty) return cert_empty;
+        if (((w >> shift) & 3u) != cert_empty) return false;
     } while (!atomic::compare_exchange_acquire(word, &w, w | (uint32_t(cert_busy) << shift)));
     // The bits of its nodes may be left from an earlier build.
     set_node_bits(lm, ub, 0, false);
-    const uint32_t done =
-        certify_brick<Real>(g, lm, ub, asking_slot) ? cert_clear : cert_done;
-    atomic::fetch_xor_release(word, (done ^ cert_busy) << shift);  // busy -> done
-    return done;
+    certify_brick<Real>(g, lm, ub);
+    atomic::fetch_xor_release(word, uint32_t(cert_done ^ cert_busy) << shift);  // busy -> done
+    return true;
 }
 
-/// Whether stored node idx is certified (its brick's certificates being ready).
+/// Whether stored node idx is certified (its brick's certificates being ready): a point whose
+/// front node it is takes its bytes, with no segment test.
 template <class S>
 inline bool node_certified(const LightMeshData<S>& lm, uint32_t idx) {
     return (atomic::load_relaxed(&lm.cert_bits[idx >> 5]) >> (idx & 31)) & 1u;
