@@ -1007,6 +1007,17 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
     return common.ref;
 }
 
+/// vbar[light][lane] = q[light] / 255 for the lanes in `lanes`, a packet store per light.
+template <class Real, class S>
+inline void settle_lanes(const LightMeshData<S>& lm, const uint8_t* q, uint32_t lanes,
+                         S (*vbar)[num::lanes<Real>]) {
+    if (!lanes) return;
+    const num::Mask<Real> on = num::mask_from_bits<Real>(lanes);
+    for (uint32_t li = 0; li < lm.lights; ++li)
+        num::store(num::select(on, Real(byte_visibility<S>(q[li])), num::load<Real>(vbar[li])),
+                   vbar[li]);
+}
+
 /// Lanes of `lanes` whose segment from the offset origin P + ng spawn_offset (as
 /// lmm_visibility forms it) to node (cx, cy, cz) no primitive of the near list blocks.
 template <class Real, class S>
@@ -1089,10 +1100,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
         if (!tested) return 0;
         const uint32_t clear = front_segments_clear(g, lm, near, P, ng, cx, cy, cz, tested);
         cnt.node_tests += uint64_t(__builtin_popcount(tested));
-        for (uint32_t b = clear; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(ref[li]);
-        }
+        settle_lanes<Real>(lm, ref, clear, vbar);
         cnt.points += uint64_t(__builtin_popcount(clear));
         return clear;
     }
@@ -1107,9 +1115,9 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
             if (!front_node_near(lm, p, Vec3<S>(nx[k], ny[k], nz[k]), klo, khi, inside_of))
                 continue;
         }
-        for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(ref[li]);
         settled |= 1u << k;
     }
+    settle_lanes<Real>(lm, ref, settled, vbar);
     cnt.points += uint64_t(__builtin_popcount(settled));
     return settled;
 }
@@ -1140,9 +1148,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     const Vec3<Real> bc(num::floor(ci.x * quarter), num::floor(ci.y * quarter),
                         num::floor(ci.z * quarter));
     alignas(64) S slots[L];
-    num::store((ci.x - bc.x * Real(S(4))) + (ci.y - bc.y * Real(S(4))) * Real(S(4)) +
-                   (ci.z - bc.z * Real(S(4))) * Real(S(16)),
-               slots);
+    const Real slot_v = (ci.x - bc.x * Real(S(4))) + (ci.y - bc.y * Real(S(4))) * Real(S(4)) +
+                        (ci.z - bc.z * Real(S(4))) * Real(S(16));
+    num::store(slot_v, slots);
     for (uint32_t todo = first_ok; todo;) {
         const int k0 = __builtin_ctz(todo);
         const int32_t bi = int32_t(cx[k0]) >> 2, bj = int32_t(cy[k0]) >> 2,
@@ -1154,16 +1162,18 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         if (ub < 0 || !certificates_ready<Real>(g, lm, uint32_t(ub))) continue;
         const uint64_t mask = lm.node_mask[ub];
         const uint32_t first = lm.node_first[ub];
-        for (uint32_t b = same; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
+        // Neighbouring lanes often share their front node: each node once, for its lanes.
+        for (uint32_t left = same; left;) {
+            const int k = __builtin_ctz(left);
+            const uint32_t lanes_of_node = left & num::bits(slot_v == Real(slots[k]));
+            left &= ~lanes_of_node;
             const uint32_t slot = uint32_t(slots[k]);
             if (!((mask >> slot) & 1)) continue;
             const uint32_t idx =
                 first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
             if (!node_certified(lm, idx)) continue;
-            const uint8_t* q = lm.q + size_t(idx) * lm.lights;
-            for (uint32_t li = 0; li < lm.lights; ++li) vbar[li][k] = byte_visibility<S>(q[li]);
-            certified |= 1u << k;
+            settle_lanes<Real>(lm, lm.q + size_t(idx) * lm.lights, lanes_of_node, vbar);
+            certified |= lanes_of_node;
         }
     }
     cnt.points += uint64_t(__builtin_popcount(certified));
