@@ -174,16 +174,23 @@ num::Mask<Real> box_reachable(const LightMeshData<S>& lm, const Vec3<Real>& P,
 /// Lattice index box of the nodes within r of the points box [plo, phi], clamped to the
 /// lattice. Bounds within 2^-12 of a lattice plane take that plane, so that rounding never
 /// drops a node at exactly r; the exact distance test decides.
+/// The bounds along axis a, as numbers (integers), of one box or of a packet of boxes: one
+/// text, so that both round alike.
+template <class Real, class S>
+inline void candidate_bounds(const LightMeshData<S>& lm, int a, const Real& plo, const Real& phi,
+                             Real* lo, Real* hi) {
+    const Real slack(S(1.0 / 4096)), inv_h(lm.inv_h), o(lm.origin[a]), r(lm.r);
+    *lo = num::max(num::ceil((plo - o - r) * inv_h - slack), Real(S(0)));
+    *hi = num::min(num::floor((phi - o + r) * inv_h + slack), Real(S(lm.dims[a] - 1)));
+}
+
 template <class S>
 void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
                    int32_t lo[3], int32_t hi[3]) {
-    const S inv_h = lm.inv_h;
     for (int a = 0; a < 3; ++a) {
-        const S slack = S(1.0 / 4096);
-        lo[a] = int32_t(std::ceil((plo[a] - lm.origin[a] - lm.r) * inv_h - slack));
-        hi[a] = int32_t(std::floor((phi[a] - lm.origin[a] + lm.r) * inv_h + slack));
-        lo[a] = lo[a] < 0 ? 0 : lo[a];
-        hi[a] = hi[a] > lm.dims[a] - 1 ? lm.dims[a] - 1 : hi[a];
+        S l, h;
+        candidate_bounds(lm, a, plo[a], phi[a], &l, &h);
+        lo[a] = int32_t(l), hi[a] = int32_t(h);
     }
 }
 
@@ -847,21 +854,14 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                        LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
-    alignas(64) S px[L], py[L], pz[L], box[6][L];
-    num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
-    for (int k = 0; k < L; ++k) {
-        // Lanes outside `lanes` get an empty box.
-        int32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};
-        if ((lanes >> k) & 1) {
-            const Vec3<S> p(px[k], py[k], pz[k]);
-            candidate_box(lm, p, p, lo, hi);
-        }
-        for (int a = 0; a < 3; ++a) box[a][k] = S(lo[a]), box[3 + a][k] = S(hi[a]);
-    }
+    // Each lane's candidate box; lanes outside `lanes` get an empty one.
+    Real lo_i, lo_j, lo_k, hi_i, hi_j, hi_k;
+    candidate_bounds(lm, 0, P.x, P.x, &lo_i, &hi_i);
+    candidate_bounds(lm, 1, P.y, P.y, &lo_j, &hi_j);
+    candidate_bounds(lm, 2, P.z, P.z, &lo_k, &hi_k);
+    lo_i = num::select(num::mask_from_bits<Real>(lanes), lo_i, Real(S(1)));
+    hi_i = num::select(num::mask_from_bits<Real>(lanes), hi_i, Real(S(0)));
     const Vec3<Real> ov = segment_origins(g, P, ng);
-    const Real lo_i = num::load<Real>(box[0]), lo_j = num::load<Real>(box[1]),
-               lo_k = num::load<Real>(box[2]), hi_i = num::load<Real>(box[3]),
-               hi_j = num::load<Real>(box[4]), hi_k = num::load<Real>(box[5]);
     const Real r2(lm.r2), eps(lm.eps);
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);

@@ -99,6 +99,8 @@ inline xsimd::batch<float, A> abs(const xsimd::batch<float, A>& x) { return xsim
 template <class A>
 inline xsimd::batch<float, A> floor(const xsimd::batch<float, A>& x) { return xsimd::floor(x); }
 template <class A>
+inline xsimd::batch<float, A> ceil(const xsimd::batch<float, A>& x) { return xsimd::ceil(x); }
+template <class A>
 inline xsimd::batch<float, A> pow(const xsimd::batch<float, A>& x,
                                   const xsimd::batch<float, A>& y) {
     return xsimd::pow(x, y);

@@ -44,6 +44,8 @@ inline double abs(double x) { return std::fabs(x); }
 inline float abs(float x) { return std::fabs(x); }
 inline double floor(double x) { return std::floor(x); }
 inline float floor(float x) { return std::floor(x); }
+inline double ceil(double x) { return std::ceil(x); }
+inline float ceil(float x) { return std::ceil(x); }
 inline double pow(double x, double y) { return std::pow(x, y); }
 inline float pow(float x, float y) { return std::pow(x, y); }
 /// Sine and cosine of x (radians) at once.
