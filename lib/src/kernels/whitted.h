@@ -268,8 +268,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                     vbar, cx.lmm);
                 need &= ~left;
             }
-            for (int k = 0; k < L; ++k)
-                if ((need >> k) & 1) one_point(k);
+            for (uint32_t b = need; b; b &= b - 1) one_point(__builtin_ctz(b));
         }
         const M mesh_lanes = from_mesh ? num::mask_from_bits<Real>(from_mesh) : M(false);
 
