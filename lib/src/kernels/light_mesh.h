@@ -1141,6 +1141,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     uint32_t certified = 0;
+    const uint8_t* left_q = nullptr;  // bytes of a stored front node that is not certified
+    bool mixed = false;               // two such differ
     // The lanes' front nodes mostly share a brick or two: the lanes of one brick are found by
     // one packet compare and the brick is looked up once for them.
     const Real quarter(S(0.25));
@@ -1171,8 +1173,14 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             if (!((mask >> slot) & 1)) continue;
             const uint32_t idx =
                 first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
-            if (!node_certified(lm, idx)) continue;
-            settle_lanes<Real>(lm, lm.q + size_t(idx) * lm.lights, lanes_of_node, vbar);
+            const uint8_t* q = lm.q + size_t(idx) * lm.lights;
+            if (!node_certified(lm, idx)) {
+                // A candidate of the lanes left: two that differ rule out a common set.
+                if (!left_q) left_q = q;
+                else mixed = mixed || !same_bytes(left_q, q, lm.lights);
+                continue;
+            }
+            settle_lanes<Real>(lm, q, lanes_of_node, vbar);
             certified |= lanes_of_node;
         }
     }
@@ -1180,6 +1188,16 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     cnt.certified += uint64_t(__builtin_popcount(certified));
     const uint32_t rest = group & ~certified;
     if (!rest) return certified;
+    if (mixed) {
+        // The walk would find no common bytes: only the near list it makes is needed.
+        alignas(64) S px[L], py[L], pz[L];
+        num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
+        Vec3<S> plo, phi;
+        lanes_box(px, py, pz, rest, &plo, &phi);
+        near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, false, near.ids);
+        near.common = nullptr;
+        return certified;
+    }
     return certified | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, false, cnt);
 }
 
