@@ -391,7 +391,7 @@ inline Vec3<Real> brick_node_packet(const LightMeshData<S>& lm, int32_t bi, int3
 /// `test(x)` gives the lanes of node positions x that pass, `on_pass(x, base, bits)` sees each
 /// packet with passing nodes. Returns the passing node bits.
 template <class Real, class S, class Test, class OnPass>
-inline uint64_t brick_pass_bits(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
+[[gnu::always_inline]] inline uint64_t brick_pass_bits(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
                                 uint64_t m, Test&& test, OnPass&& on_pass) {
     constexpr int L = num::lanes<Real>;
     constexpr uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
@@ -876,9 +876,11 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
         Real acc[NL ? NL : max_lights];
         for (uint32_t li = 0; li < nl; ++li) acc[li] = zero;
         Real m = zero;
-        // Node x (lattice indices gi, gj, gk; bytes q) against every lane.
+        // Node x (lattice indices gi, gj, gk; bytes q) against every lane. Inlined, so that
+        // the lanes' points, boxes and sums stay in registers across nodes (as a call it kept
+        // them in memory).
         auto node = [&](const Vec3<Real>& x, const Real& gi, const Real& gj, const Real& gk,
-                        const uint8_t* q) {
+                        const uint8_t* q) __attribute__((always_inline)) {
             const Vec3<Real> dx = x - P;
             const num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps) &
                                        (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) &
@@ -913,7 +915,8 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                             return inside_of ? reach(x) & inside_solid(*inside_of, x)
                                              : reach(x);
                         },
-                        [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                        [&](const Vec3<Real>& x, int base, uint32_t pass)
+                            __attribute__((always_inline)) {
                             num::store(x.x, nx), num::store(x.y, ny), num::store(x.z, nz);
                             for (; pass; pass &= pass - 1) {
                                 const int lane = __builtin_ctz(pass), nb = base + lane;
