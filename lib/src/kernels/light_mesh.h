@@ -444,7 +444,7 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
     const S r2 = radius * radius;
     // Whether primitive id is near, by its box (and a sphere's centre: its box is loose).
     auto gap = [](S lo, S hi, S a, S b) { return std::max(std::max(lo - b, a - hi), S(0)); };
-    auto near = [&](uint32_t id) {
+    auto near = [&](uint32_t id) __attribute__((always_inline)) {
         if (id == own && !include_own) return false;
         const Prim<S>& p = g.prims[id];
         const S ex = gap(p.lo.x, p.hi.x, plo.x, phi.x), ey = gap(p.lo.y, p.hi.y, plo.y, phi.y),
@@ -587,7 +587,6 @@ template <class Real, class S>
 uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, const Vec3<Real>& n,
                            const num::Mask<Real>& lanes, const Prim<S>* inside_of, S* cx, S* cy,
                            S* cz) {
-    const Real zero = num::constant<Real>(0.0);
     const Vec3<Real> org(lm.origin);
     const Real h(lm.h), half(S(0.5)), inv_h(lm.inv_h);
     // Any node serves as the front node (the tests below decide whether it may be used), so
@@ -598,14 +597,11 @@ uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, cons
     const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
     const Vec3<Real> dx = x - P;
     num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-    const Real r(lm.r), slack(S(1.0 / 4096));
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a) {  // within the lane's candidate box
         const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
         const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
-        const Real oa(lm.origin[a]);
-        const Real lo_a = num::max(-num::floor(-((pa - oa - r) * inv_h - slack)), zero);
-        const Real hi_a = num::min(num::floor((pa - oa + r) * inv_h + slack),
-                                   Real(S(lm.dims[a] - 1)));
+        Real lo_a, hi_a;
+        candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
         ok = ok & (ia >= lo_a) & (ia <= hi_a);
     }
     if (inside_of) ok = ok & inside_solid(*inside_of, x);

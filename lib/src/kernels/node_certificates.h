@@ -75,7 +75,7 @@ struct SurfaceSide {
         }
     }
     /// Bounds [lo, hi] of the side over the box [b0, b1] (loose where that is cheaper).
-    void range(const Vec3<S>& b0, const Vec3<S>& b1, S* lo, S* hi) const {
+    [[gnu::always_inline]] void range(const Vec3<S>& b0, const Vec3<S>& b1, S* lo, S* hi) const {
         const S inf = std::numeric_limits<S>::infinity();
         const Vec3<S> zero(S(0), S(0), S(0));
         switch (p->kind) {
@@ -272,21 +272,28 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                     // Class A (the first node's bytes) and class B (the rest).
                     for (int part = 0; part < 2 && open; ++part) {
                         if (part == 1 && (cls >> 31)) break;  // no class B
+                        const bool uniform = part == 0 || ((cls >> 30) & 1u);
+                        const uint8_t* cq =
+                            part == 0 ? first : first + size_t((cls >> 24) & 63u) * L;
+                        // Keys the class could strike: most share a uniform class's bytes.
+                        uint32_t strikers = open;
+                        if (uniform)
+                            for (uint32_t w = open; w; w &= w - 1)
+                                if (same_bytes(cq, keys[__builtin_ctz(w)].q, L))
+                                    strikers &= ~(1u << __builtin_ctz(w));
+                        if (!strikers) continue;
                         const uint32_t box = part == 0 ? (cls & 0xfffu) : ((cls >> 12) & 0xfffu);
                         auto at = [box](int t) { return int32_t((box >> (2 * t)) & 3u); };
                         const Vec3<S> c0 = lm.node(4 * bi + at(0), 4 * bj + at(1), 4 * bk + at(2));
                         const Vec3<S> c1 = lm.node(4 * bi + at(3), 4 * bj + at(4), 4 * bk + at(5));
-                        const bool uniform = part == 0 || ((cls >> 30) & 1u);
-                        const uint8_t* cq =
-                            part == 0 ? first : first + size_t((cls >> 24) & 63u) * L;
                         const uint64_t members =
                             part == 0 ? lm.class_a[nb] : nmask & ~lm.class_a[nb];
-                        for (uint32_t w = open; w; w &= w - 1) {
+                        for (uint32_t w = strikers & open; w; w &= w - 1) {
                             const int k = __builtin_ctz(w);
                             Key& key = keys[k];
+                            if (!key.live) continue;
                             const Vec3<S> gap = vmax(vmax(key.lo - c1, c0 - key.hi), zero);
                             if (dot(gap, gap) > R2) continue;
-                            if (uniform && same_bytes(cq, key.q, L)) continue;
                             S lo, hi;
                             key.side_of.range(c0, c1, &lo, &hi);
                             if (key.side > 0 ? hi <= -tol : lo >= tol) continue;
