@@ -141,22 +141,33 @@ inline Vec3<S> slot_position(const LightMeshData<S>& lm, int32_t bi, int32_t bj,
     return lm.node(4 * bi + (s & 3), 4 * bj + ((s >> 2) & 3), 4 * bk + (s >> 4));
 }
 
-/// Sets (or clears) the certificate bits of the nodes of used brick ub whose slots are in
-/// `slots` (all of them when clearing), a word at a time: the brick's nodes have consecutive
-/// indices, and other bricks' nodes may share the first and last word.
+/// Sets the certificate bits of the nodes of used brick ub whose slots are in `slots` (all
+/// of them when clearing: set = false), a word at a time: the brick's nodes have
+/// consecutive indices, and other bricks' nodes may share the first and last word.
 template <class S>
 void set_node_bits(const LightMeshData<S>& lm, uint32_t ub, uint64_t slots, bool set) {
-    uint32_t idx = lm.node_first[ub], word = idx >> 5, acc = 0;
-    auto flush = [&]() {
-        if (!acc) return;
-        if (set) atomic::fetch_or(&lm.cert_bits[word], acc);
-        else atomic::fetch_and(&lm.cert_bits[word], ~acc);
-    };
-    for (uint64_t bits = lm.node_mask[ub]; bits; bits &= bits - 1, ++idx) {
-        if ((idx >> 5) != word) flush(), word = idx >> 5, acc = 0;
-        if (!set || (slots & bits & (~bits + 1))) acc |= uint32_t(1) << (idx & 31);
+    const uint64_t mask = lm.node_mask[ub];
+    const uint32_t first = lm.node_first[ub];
+    if (!set) {  // the range [first, first + n), word by word
+        const uint32_t end = first + uint32_t(__builtin_popcountll(mask));
+        for (uint32_t w = first >> 5; w <= (end - 1) >> 5; ++w) {
+            const uint32_t lo = std::max(first, w << 5) - (w << 5);
+            const uint32_t hi = std::min(end, (w + 1) << 5) - (w << 5);  // 1..32
+            const uint32_t bits = (hi == 32 ? ~uint32_t(0) : (uint32_t(1) << hi) - 1) &
+                                  ~((uint32_t(1) << lo) - 1);
+            atomic::fetch_and(&lm.cert_bits[w], ~bits);
+        }
+        return;
     }
-    flush();
+    uint32_t word = 0, acc = 0;
+    for (uint64_t b = slots & mask; b; b &= b - 1) {
+        const uint32_t idx =
+            first + uint32_t(__builtin_popcountll(mask & ((b & (~b + 1)) - 1)));
+        if (acc && (idx >> 5) != word) atomic::fetch_or(&lm.cert_bits[word], acc), acc = 0;
+        word = idx >> 5;
+        acc |= uint32_t(1) << (idx & 31);
+    }
+    if (acc) atomic::fetch_or(&lm.cert_bits[word], acc);
 }
 
 /// Computes the certificates of used brick ub (its bits in cert_bits; see the top of file).
