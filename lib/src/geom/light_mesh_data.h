@@ -108,4 +108,17 @@ inline constexpr ByteVisibility<S> byte_visibility_table{};
 template <class S>
 inline S byte_visibility(uint8_t q) { return byte_visibility_table<S>.v[q]; }
 
+/// q as a number, from a table: summing loops then add a loaded number, with no conversion.
+template <class S>
+struct ByteValue {
+    S v[256];
+    constexpr ByteValue() : v{} {
+        for (int q = 0; q < 256; ++q) v[q] = S(q);
+    }
+};
+template <class S>
+inline constexpr ByteValue<S> byte_value_table{};
+template <class S>
+inline S byte_value(uint8_t q) { return byte_value_table<S>.v[q]; }
+
 }  // namespace lmm::detail

@@ -891,7 +891,7 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             }
             m = m + num::select(seen, one, zero);
             for (uint32_t li = 0; li < nl; ++li)
-                acc[li] = acc[li] + num::select(seen, Real(S(q[li])), zero);
+                acc[li] = acc[li] + num::select(seen, Real(byte_value<S>(q[li])), zero);
         };
         for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
             for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
