@@ -1060,27 +1060,28 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);
     const num::Mask<Real> lanes = num::mask_from_bits<Real>(group);
-    const uint8_t* ref = common_reachable_bytes(lm, P, n, lanes, lo, hi, inside_of);
-    if (!ref && inside_of) {
+    // On a plane and on the outside of a convex solid the group's nodes themselves are tested
+    // (the class boxes are loose there); elsewhere the brick classes.
+    Vec3<S> n0;
+    S dmin;
+    const Prim<S>& op = g.prims[own];
+    const uint8_t* ref = nullptr;
+    if (inside_of) {
         // From inside a solid, the nodes inside it within reach of the group.
         ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, inside_of);
-    } else if (!ref) {
-        // The class boxes are loose: on a plane, test the group's nodes themselves.
-        Vec3<S> n0;
-        S dmin;
-        const Prim<S>& op = g.prims[own];
-        if (lanes_share_plane(px, py, pz, nx, ny, nz, group, &n0, &dmin)) {
-            ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
-        } else if (own_mode == own_free && (op.kind == prim_sphere || op.kind == prim_box)) {
-            // Points on the outside of a convex solid (own_free: seen from outside).
-            S out_r = std::numeric_limits<S>::max();
-            for (uint32_t b = group; b; b &= b - 1) {
-                const int k = __builtin_ctz(b);
-                out_r = std::min(out_r, length(Vec3<S>(px[k], py[k], pz[k]) - op.a));
-            }
-            ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, nullptr,
-                                              &op, out_r);
+    } else if (lanes_share_plane(px, py, pz, nx, ny, nz, group, &n0, &dmin)) {
+        ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
+    } else if (own_mode == own_free && (op.kind == prim_sphere || op.kind == prim_box)) {
+        // Points on the outside of a convex solid (own_free: seen from outside).
+        S out_r = std::numeric_limits<S>::max();
+        for (uint32_t b = group; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            out_r = std::min(out_r, length(Vec3<S>(px[k], py[k], pz[k]) - op.a));
         }
+        ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, nullptr, &op,
+                                          out_r);
+    } else {
+        ref = common_reachable_bytes(lm, P, n, lanes, lo, hi, inside_of);
     }
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
