@@ -56,13 +56,12 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
         m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
         const uint64_t mask = m.node_mask[ub];
         int n = 0;
-        for (int nb = 0; nb < 64; ++nb) {
-            if (!((mask >> nb) & 1)) continue;
+        for (uint64_t bits = mask; bits; bits &= bits - 1, ++n) {
+            const int nb = __builtin_ctzll(bits);
             const Vec3<S> x = m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3),
                                      4 * bc[2] + (nb >> 4));
             xs[n] = x.x, ys[n] = x.y, zs[n] = x.z;
             index[n] = m.node_first[ub] + uint32_t(n);
-            ++n;
         }
         for (int k = n; k < n + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
         for (int base = 0; base < n; base += L) {
