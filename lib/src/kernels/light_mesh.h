@@ -596,13 +596,18 @@ uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, cons
     const Vec3<Real> x(org.x + h * ci.x, org.y + h * ci.y, org.z + h * ci.z);
     const Vec3<Real> dx = x - P;
     num::Mask<Real> ok = lanes & (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-    for (int a = 0; a < 3; ++a) {  // within the lane's candidate box
-        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-        const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
-        Real lo_a, hi_a;
-        candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
-        ok = ok & (ia >= lo_a) & (ia <= hi_a);
-    }
+    // Within the lane's candidate box. The front node lies within r / 2 + h / 2 of P on each
+    // axis, and the box reaches r from P (rounded out to whole nodes), so from kI = 1.25 on
+    // the node is inside by at least h / 8, far beyond the rounding of either (lattice
+    // coordinates are below 2^16): the test could only pass.
+    if (lm.r < S(1.25) * lm.h)
+        for (int a = 0; a < 3; ++a) {
+            const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+            const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
+            Real lo_a, hi_a;
+            candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
+            ok = ok & (ia >= lo_a) & (ia <= hi_a);
+        }
     if (inside_of) ok = ok & inside_solid(*inside_of, x);
     num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
     return num::bits(ok);
