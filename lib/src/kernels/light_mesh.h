@@ -183,6 +183,23 @@ inline void candidate_bounds(const LightMeshData<S>& lm, int a, const Real& plo,
     *hi = num::min(num::floor((phi - o + r) * inv_h + slack), Real(S(lm.dims[a] - 1)));
 }
 
+/// Whether every node outside a point's candidate box is also rejected by step 1, in floats:
+/// then a test of step 1 needs no box test. A node outside the box on some axis lies more than
+/// r + h / 4096 (the box's slack) from the point along that axis, less the rounding of the
+/// box bounds, of the node's position and of the point's offset from the origin (each a few
+/// ulp of the coordinates' magnitude M, about 4.5 M 2^-23 together) and of the squared
+/// distance (a few ulp of r). So h / 4096 > 4.5 M 2^-23 + r 2^-21 suffices; the test asks for
+/// four times that (h > 0.0088 M + 0.008 r, rounded up to 0.01 each). fig1 at h = 0.15 has it
+/// (M about 7), at h = 0.05 not; scenes far from the origin do not.
+template <class S>
+inline bool candidate_box_implied(const LightMeshData<S>& lm) {
+    S mag = S(0);
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(lm.origin[a]),
+                                     std::fabs(lm.origin[a] + lm.h * S(lm.dims[a] - 1))));
+    return lm.h > S(0.01) * mag + S(0.01) * lm.r;
+}
+
 template <class S>
 void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
                    int32_t lo[3], int32_t hi[3]) {
@@ -859,14 +876,15 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
     candidate_bounds(lm, 0, P.x, P.x, &lo_i, &hi_i);
     candidate_bounds(lm, 1, P.y, P.y, &lo_j, &hi_j);
     candidate_bounds(lm, 2, P.z, P.z, &lo_k, &hi_k);
-    lo_i = num::select(num::mask_from_bits<Real>(lanes), lo_i, Real(S(1)));
-    hi_i = num::select(num::mask_from_bits<Real>(lanes), hi_i, Real(S(0)));
+    const num::Mask<Real> active = num::mask_from_bits<Real>(lanes);
+    lo_i = num::select(active, lo_i, Real(S(1)));
+    hi_i = num::select(active, hi_i, Real(S(0)));
+    const bool box_implied = candidate_box_implied(lm);
     const Vec3<Real> ov = segment_origins(g, P, ng);
     const Real r2(lm.r2), eps(lm.eps);
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);
     const GroupReach<Real, S> reach(lm, plo, phi, plane_n, dmin);
-    const BrickOffsets<S>& off = brick_offsets<S>;
     alignas(64) S nx[L], ny[L], nz[L];
     alignas(64) S ms[L];
     uint32_t settled = 0;
@@ -876,15 +894,20 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
         Real acc[NL ? NL : max_lights];
         for (uint32_t li = 0; li < nl; ++li) acc[li] = zero;
         Real m = zero;
-        // Node x (lattice indices gi, gj, gk; bytes q) against every lane. Inlined, so that
+        // Node x (lattice indices i, j, k; bytes q) against every lane. Inlined, so that
         // the lanes' points, boxes and sums stay in registers across nodes (as a call it kept
         // them in memory).
-        auto node = [&](const Vec3<Real>& x, const Real& gi, const Real& gj, const Real& gk,
+        auto node = [&](const Vec3<Real>& x, int32_t i, int32_t j, int32_t k,
                         const uint8_t* q) __attribute__((always_inline)) {
             const Vec3<Real> dx = x - P;
-            const num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps) &
-                                       (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) &
-                                       (gj <= hi_j) & (gk >= lo_k) & (gk <= hi_k);
+            num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, n) > eps);
+            if (box_implied) {
+                ok = ok & active;
+            } else {
+                const Real gi = Real(S(i)), gj = Real(S(j)), gk = Real(S(k));
+                ok = ok & (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) & (gj <= hi_j) &
+                     (gk >= lo_k) & (gk <= hi_k);
+            }
             if (num::none(ok)) return;
             num::Mask<Real> seen = ok;
             if (near.count != 0) {
@@ -922,8 +945,8 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                                 const int lane = __builtin_ctz(pass), nb = base + lane;
                                 const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
                                 node(Vec3<Real>(Real(nx[lane]), Real(ny[lane]), Real(nz[lane])),
-                                     Real(S(4 * bi) + off.i[nb]), Real(S(4 * bj) + off.j[nb]),
-                                     Real(S(4 * bk) + off.k[nb]),
+                                     4 * bi + (nb & 3), 4 * bj + ((nb >> 2) & 3),
+                                     4 * bk + (nb >> 4),
                                      q0 + size_t(__builtin_popcountll(below)) * nl);
                             }
                         });
