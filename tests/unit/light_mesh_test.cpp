@@ -18,6 +18,7 @@
 #include "geom/grid_data.h"
 #include "geom/light_mesh_data.h"
 #include "kernels/intersect.h"
+#include "kernels/light_mesh.h"
 #include "port.h"
 #include "test_support.h"
 
@@ -265,6 +266,73 @@ TEST_F(LightMeshApi, BadHOrKiIsRejectedByName) {
         EXPECT_NE(std::string(d2.message).find(key), std::string::npos)
             << what << ": message \"" << d2.message << "\"";
     }
+}
+
+// The two box tests the shortcuts skip could only pass (kernels/light_mesh.h): where
+// candidate_box_implied holds, every node that passes step 1 in floats lies in the point's
+// candidate box; and from kI = 1.25 on, the front node of any point lies in it. Checked on
+// random points of fig1's lattice, half of them within a few ulp of a plane where a bound of
+// the box changes, with random normals.
+TEST(CandidateBox, SkippedTestsCouldOnlyPass) {
+    nff::NffScene nff;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &nff));
+    const SceneDesc scene = nff.desc();
+    test::BuiltGrid grid;
+    ASSERT_TRUE(test::build_grid(scene, Precision::f32, &grid));
+    for (const float ki : {1.25f, 2.0f, 3.0f}) {
+        test::BuiltMesh mesh;
+        ASSERT_TRUE(test::build_mesh(scene, grid.grid, 0.15f, ki, Path::simd, &mesh));
+        const auto& lm = detail::light_mesh_data<float>(mesh.mesh.data);
+        ASSERT_TRUE(detail::candidate_box_implied(lm)) << "kI " << ki;
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+        std::uniform_int_distribution<int> ulps(-4, 4);
+        uint64_t within_r = 0, outside = 0, front_outside = 0;
+        for (int sample = 0; sample < 20000; ++sample) {
+            float p[3];
+            for (int a = 0; a < 3; ++a) {
+                const float lo_p = lm.origin[a] + lm.r;
+                const float span = lm.h * float(lm.dims[a] - 1) - 2 * lm.r;
+                p[a] = lo_p + span * u01(rng);
+                if (sample % 2) {  // a few ulp from a plane where the lower bound steps
+                    const float step = std::round((p[a] - lm.origin[a] - lm.r) / lm.h);
+                    p[a] = lm.origin[a] + lm.r + lm.h * step;
+                    for (int k = ulps(rng); k != 0; k += k > 0 ? -1 : 1)
+                        p[a] = std::nextafter(p[a], k > 0 ? HUGE_VALF : -HUGE_VALF);
+                }
+            }
+            const Vec3<float> P(p[0], p[1], p[2]);
+            int32_t lo[3], hi[3];
+            detail::candidate_box(lm, P, P, lo, hi);
+            // The box grown by two nodes each way, clamped to the lattice.
+            int32_t glo[3], ghi[3];
+            for (int a = 0; a < 3; ++a)
+                glo[a] = std::max(lo[a] - 2, 0), ghi[a] = std::min(hi[a] + 2, lm.dims[a] - 1);
+            for (int32_t k = glo[2]; k <= ghi[2]; ++k)
+                for (int32_t j = glo[1]; j <= ghi[1]; ++j)
+                    for (int32_t i = glo[0]; i <= ghi[0]; ++i) {
+                        const Vec3<float> dx = lm.node(i, j, k) - P;
+                        if (!(dot(dx, dx) <= lm.r2)) continue;
+                        ++within_r;
+                        outside += i < lo[0] || i > hi[0] || j < lo[1] || j > hi[1] ||
+                                   k < lo[2] || k > hi[2];
+                    }
+            // The front node for a random normal, as front_node_packet places it.
+            Vec3<float> n(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f);
+            n = normalize(n);
+            float fx, fy, fz;
+            detail::front_node_packet<float, float>(lm, P, n, true, nullptr, &fx, &fy, &fz);
+            const int32_t f[3] = {int32_t(fx), int32_t(fy), int32_t(fz)};
+            for (int a = 0; a < 3; ++a) front_outside += f[a] < lo[a] || f[a] > hi[a];
+        }
+        EXPECT_GT(within_r, 100000u) << "kI " << ki;
+        EXPECT_EQ(outside, 0u) << "kI " << ki << ": nodes within r outside the candidate box";
+        EXPECT_EQ(front_outside, 0u) << "kI " << ki << ": front nodes outside the candidate box";
+    }
+    // At h = 0.05 the step is too small against fig1's coordinates: the box tests stay.
+    test::BuiltMesh fine;
+    ASSERT_TRUE(test::build_mesh(scene, grid.grid, 0.05f, 2.0f, Path::simd, &fine));
+    EXPECT_FALSE(detail::candidate_box_implied(detail::light_mesh_data<float>(fine.mesh.data)));
 }
 
 }  // namespace

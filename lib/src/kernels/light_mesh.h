@@ -407,8 +407,9 @@ inline Vec3<Real> brick_node_packet(const LightMeshData<S>& lm, int32_t bi, int3
 /// `test(x)` gives the lanes of node positions x that pass, `on_pass(x, base, bits)` sees each
 /// packet with passing nodes. Returns the passing node bits.
 template <class Real, class S, class Test, class OnPass>
-[[gnu::always_inline]] inline uint64_t brick_pass_bits(const LightMeshData<S>& lm, int32_t bi, int32_t bj, int32_t bk,
-                                uint64_t m, Test&& test, OnPass&& on_pass) {
+[[gnu::always_inline]] inline uint64_t brick_pass_bits(const LightMeshData<S>& lm, int32_t bi,
+                                                       int32_t bj, int32_t bk, uint64_t m,
+                                                       Test&& test, OnPass&& on_pass) {
     constexpr int L = num::lanes<Real>;
     constexpr uint32_t lane_bits = L >= 32 ? 0xffffffffu : ((1u << L) - 1u);
     uint64_t pass_bits = 0;
