@@ -272,6 +272,21 @@ inline bool brick_adds_nothing(const LightMeshData<S>& lm, uint32_t ub, const Co
     return (lm.brick_class[ub] >> 31) && c.holds(lm.q + size_t(lm.node_first[ub]) * lm.lights);
 }
 
+/// Calls f(bi, bj, bk, ub) for each used brick ub = (bi, bj, bk) that the lattice index box
+/// [lo, hi] touches, until f returns false; returns whether it went through them all.
+template <class S, class F>
+[[gnu::always_inline]] inline bool for_each_brick_in(const LightMeshData<S>& lm,
+                                                     const int32_t lo[3], const int32_t hi[3],
+                                                     F&& f) {
+    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
+        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
+            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
+                const int64_t found = lm.find_brick(bi, bj, bk);
+                if (found >= 0 && !f(bi, bj, bk, uint32_t(found))) return false;
+            }
+    return true;
+}
+
 /// The bytes every node that some lane's point could use (steps 1-2) shares, or null when
 /// they differ. Bricks hold two classes of bytes (brick_summary); a class counts when its box
 /// is reachable from some lane.
@@ -281,25 +296,23 @@ const uint8_t* common_reachable_bytes(const LightMeshData<S>& lm, const Vec3<Rea
                                       const int32_t lo[3], const int32_t hi[3],
                                       const Prim<S>* inside_of) {
     CommonBytes common{lm.lights};
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
-        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
-            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                const int64_t ub = lm.find_brick(bi, bj, bk);
-                if (ub < 0 || brick_adds_nothing(lm, uint32_t(ub), common)) continue;
-                const uint32_t cls = lm.brick_class[ub];
-                const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                const bool a = num::any(
-                    lanes & box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu, inside_of));
-                const bool b = !(cls >> 31) &&
-                               num::any(lanes & box_reachable(lm, P, n, bi, bj, bk,
-                                                              (cls >> 12) & 0xfffu, inside_of));
-                if (a && b) return nullptr;
-                if (!a && !b) continue;
-                if (b && !((cls >> 30) & 1u)) return nullptr;
-                if (!common.take(a ? first : first + size_t((cls >> 24) & 63u) * lm.lights))
-                    return nullptr;
-            }
-    return common.ref;
+    const bool agree = for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk,
+                                                          uint32_t ub)
+                                                          __attribute__((always_inline)) {
+        if (brick_adds_nothing(lm, ub, common)) return true;
+        const uint32_t cls = lm.brick_class[ub];
+        const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+        const bool a =
+            num::any(lanes & box_reachable(lm, P, n, bi, bj, bk, cls & 0xfffu, inside_of));
+        const bool b = !(cls >> 31) &&
+                       num::any(lanes & box_reachable(lm, P, n, bi, bj, bk,
+                                                      (cls >> 12) & 0xfffu, inside_of));
+        if (a && b) return false;
+        if (!a && !b) return true;
+        if (b && !((cls >> 30) & 1u)) return false;
+        return common.take(a ? first : first + size_t((cls >> 24) & 63u) * lm.lights);
+    });
+    return agree ? common.ref : nullptr;
 }
 
 /// Whether some stored node passes steps 1-2 for P (and lies inside `inside_of` when given,
@@ -713,61 +726,60 @@ int lmm_visibility(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<
         return 1;
     };
     int tested = 0;
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
-        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
-            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                const int64_t found = lm.find_brick(bi, bj, bk);
-                if (found < 0) continue;
-                const uint32_t ub = uint32_t(found);
-                const uint64_t stored = lm.node_mask[ub];
-                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
-                if (!m) continue;
-                const uint64_t pass_bits = brick_pass_bits<Real>(
-                    lm, bi, bj, bk, m,
-                    [&](const Vec3<Real>& x) {
-                        const Vec3<Real> dx = x - Pv;
-                        num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
-                        // From inside its convex solid, P's own primitive blocks exactly the
-                        // nodes outside it (OwnMode): drop them here, before the uniform check.
-                        if (inside_only) ok = ok & inside_solid(g.prims[own], x);
-                        return ok;
-                    },
-                    [&](const Vec3<Real>& x, int base, uint32_t pass) {
-                        if (!list_nodes) return;
-                        num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
-                        for (; pass; pass &= pass - 1) {
-                            const int lane = __builtin_ctz(pass);
-                            const uint64_t below = stored & ((uint64_t(1) << (base + lane)) - 1);
-                            const size_t id = size_t(lm.node_first[ub]) +
-                                              size_t(__builtin_popcountll(below));
-                            xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
-                            qp[nc++] = lm.q + id * lm.lights;
-                        }
-                    });
-                if (!pass_bits) continue;
-                count += __builtin_popcountll(pass_bits);
-                passed_brick[np] = ub, passed_bits[np++] = pass_bits;
-                if (known) {
-                    if (nn == 0) return settle_known();
-                    for (; nc - tested >= L; tested += L)
-                        if (visible(tested)) return settle_known();
-                    continue;
+    bool known_seen = false;  // a visible node with the known bytes
+    for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk, uint32_t ub)
+                                      __attribute__((always_inline)) {
+        const uint64_t stored = lm.node_mask[ub];
+        const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+        if (!m) return true;
+        const uint64_t pass_bits = brick_pass_bits<Real>(
+            lm, bi, bj, bk, m,
+            [&](const Vec3<Real>& x) {
+                const Vec3<Real> dx = x - Pv;
+                num::Mask<Real> ok = (dot(dx, dx) <= r2) & (dot(dx, nv) > eps);
+                // From inside its convex solid, P's own primitive blocks exactly the
+                // nodes outside it (OwnMode): drop them here, before the uniform check.
+                if (inside_only) ok = ok & inside_solid(g.prims[own], x);
+                return ok;
+            },
+            [&](const Vec3<Real>& x, int base, uint32_t pass) {
+                if (!list_nodes) return;
+                num::store(x.x, px), num::store(x.y, py), num::store(x.z, pz);
+                for (; pass; pass &= pass - 1) {
+                    const int lane = __builtin_ctz(pass);
+                    const uint64_t below = stored & ((uint64_t(1) << (base + lane)) - 1);
+                    const size_t id = size_t(lm.node_first[ub]) +
+                                      size_t(__builtin_popcountll(below));
+                    xs[nc] = px[lane], ys[nc] = py[lane], zs[nc] = pz[lane];
+                    qp[nc++] = lm.q + id * lm.lights;
                 }
-                if (uniform) {
-                    const uint32_t cls = lm.brick_class[ub];
-                    const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                    if (pass_bits & lm.class_a[ub]) uniform = common.take(first);
-                    const uint64_t in_b = pass_bits & ~lm.class_a[ub];
-                    if (uniform && in_b && ((cls >> 30) & 1u))
-                        uniform = common.take(first + size_t((cls >> 24) & 63u) * lm.lights);
-                    else if (uniform && in_b)  // class B mixed: its nodes here may agree
-                        for (uint64_t bits = in_b; bits && uniform; bits &= bits - 1) {
-                            const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
-                            uniform = common.take(
-                                first + size_t(__builtin_popcountll(below)) * lm.lights);
-                        }
+            });
+        if (!pass_bits) return true;
+        count += __builtin_popcountll(pass_bits);
+        passed_brick[np] = ub, passed_bits[np++] = pass_bits;
+        if (known) {  // the first visible node settles P
+            known_seen = nn == 0;
+            for (; !known_seen && nc - tested >= L; tested += L)
+                known_seen = visible(tested) != 0;
+            return !known_seen;
+        }
+        if (uniform) {
+            const uint32_t cls = lm.brick_class[ub];
+            const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+            if (pass_bits & lm.class_a[ub]) uniform = common.take(first);
+            const uint64_t in_b = pass_bits & ~lm.class_a[ub];
+            if (uniform && in_b && ((cls >> 30) & 1u))
+                uniform = common.take(first + size_t((cls >> 24) & 63u) * lm.lights);
+            else if (uniform && in_b)  // class B mixed: its nodes here may agree
+                for (uint64_t bits = in_b; bits && uniform; bits &= bits - 1) {
+                    const uint64_t below = stored & ((bits & (~bits + 1)) - 1);
+                    uniform = common.take(
+                        first + size_t(__builtin_popcountll(below)) * lm.lights);
                 }
-            }
+        }
+        return true;
+    });
+    if (known_seen) return settle_known();
     ++cnt.points;
     if (count == 0) {
         ++cnt.fallbacks;
@@ -921,37 +933,31 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             for (uint32_t li = 0; li < nl; ++li)
                 acc[li] = acc[li] + num::select(seen, Real(byte_value<S>(q[li])), zero);
         };
-        for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
-            for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
-                for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                    const int64_t found = lm.find_brick(bi, bj, bk);
-                    if (found < 0) continue;
-                    const uint32_t ub = uint32_t(found);
-                    const uint64_t cand = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
-                    if (!cand) continue;
-                    const uint64_t stored = lm.node_mask[ub];
-                    const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * nl;
-                    brick_pass_bits<Real>(
-                        lm, bi, bj, bk, cand,
-                        [&](const Vec3<Real>& x) {
-                            // From inside its convex solid, P's own primitive blocks the
-                            // nodes outside it (OwnMode).
-                            return inside_of ? reach(x) & inside_solid(*inside_of, x)
-                                             : reach(x);
-                        },
-                        [&](const Vec3<Real>& x, int base, uint32_t pass)
-                            __attribute__((always_inline)) {
-                            num::store(x.x, nx), num::store(x.y, ny), num::store(x.z, nz);
-                            for (; pass; pass &= pass - 1) {
-                                const int lane = __builtin_ctz(pass), nb = base + lane;
-                                const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
-                                node(Vec3<Real>(Real(nx[lane]), Real(ny[lane]), Real(nz[lane])),
-                                     4 * bi + (nb & 3), 4 * bj + ((nb >> 2) & 3),
-                                     4 * bk + (nb >> 4),
-                                     q0 + size_t(__builtin_popcountll(below)) * nl);
-                            }
-                        });
-                }
+        for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk, uint32_t ub)
+                                          __attribute__((always_inline)) {
+            const uint64_t cand = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+            if (!cand) return true;
+            const uint64_t stored = lm.node_mask[ub];
+            const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * nl;
+            brick_pass_bits<Real>(
+                lm, bi, bj, bk, cand,
+                [&](const Vec3<Real>& x) {
+                    // From inside its convex solid, P's own primitive blocks the nodes outside
+                    // it (OwnMode).
+                    return inside_of ? reach(x) & inside_solid(*inside_of, x) : reach(x);
+                },
+                [&](const Vec3<Real>& x, int base, uint32_t pass) __attribute__((always_inline)) {
+                    num::store(x.x, nx), num::store(x.y, ny), num::store(x.z, nz);
+                    for (; pass; pass &= pass - 1) {
+                        const int lane = __builtin_ctz(pass), nb = base + lane;
+                        const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                        node(Vec3<Real>(Real(nx[lane]), Real(ny[lane]), Real(nz[lane])),
+                             4 * bi + (nb & 3), 4 * bj + ((nb >> 2) & 3), 4 * bk + (nb >> 4),
+                             q0 + size_t(__builtin_popcountll(below)) * nl);
+                    }
+                });
+            return true;
+        });
         num::store(m, ms);
         const num::Mask<Real> got = num::mask_from_bits<Real>(lanes) & (m > zero);
         settled = num::bits(got);
@@ -997,41 +1003,36 @@ const uint8_t* common_front_bytes(const LightMeshData<S>& lm, const Vec3<S>& plo
         }
     }
     CommonBytes common{lm.lights};
-    for (int32_t bk = lo[2] >> 2; bk <= hi[2] >> 2; ++bk)
-        for (int32_t bj = lo[1] >> 2; bj <= hi[1] >> 2; ++bj)
-            for (int32_t bi = lo[0] >> 2; bi <= hi[0] >> 2; ++bi) {
-                const int64_t found = lm.find_brick(bi, bj, bk);
-                if (found < 0) continue;
-                const uint32_t ub = uint32_t(found);
-                if (brick_adds_nothing(lm, ub, common)) continue;
-                const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
-                if (!m) continue;
-                const uint64_t pass_bits = brick_pass_bits<Real>(
-                    lm, bi, bj, bk, m,
-                    [&](const Vec3<Real>& x) {
-                        num::Mask<Real> ok = reach(x);
-                        if (inside_of) ok = ok & inside_solid(*inside_of, x);
-                        if (outside_of) ok = ok & !inside_solid(shrunk, x);
-                        return ok;
-                    },
-                    [](const Vec3<Real>&, int, uint32_t) {});
-                if (!pass_bits) continue;
-                const uint32_t cls = lm.brick_class[ub];
-                const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
-                if ((pass_bits & lm.class_a[ub]) && !common.take(first)) return nullptr;
-                const uint64_t in_b = pass_bits & ~lm.class_a[ub];
-                if (in_b && ((cls >> 30) & 1u)) {
-                    if (!common.take(first + size_t((cls >> 24) & 63u) * lm.lights))
-                        return nullptr;
-                } else {
-                    for (uint64_t bits = in_b; bits; bits &= bits - 1) {
-                        const uint64_t below = lm.node_mask[ub] & ((bits & (~bits + 1)) - 1);
-                        if (!common.take(first + size_t(__builtin_popcountll(below)) * lm.lights))
-                            return nullptr;
-                    }
-                }
-            }
-    return common.ref;
+    const bool agree = for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk,
+                                                          uint32_t ub)
+                                                          __attribute__((always_inline)) {
+        if (brick_adds_nothing(lm, ub, common)) return true;
+        const uint64_t m = brick_candidates(lm, ub, bi, bj, bk, lo, hi);
+        if (!m) return true;
+        const uint64_t pass_bits = brick_pass_bits<Real>(
+            lm, bi, bj, bk, m,
+            [&](const Vec3<Real>& x) {
+                num::Mask<Real> ok = reach(x);
+                if (inside_of) ok = ok & inside_solid(*inside_of, x);
+                if (outside_of) ok = ok & !inside_solid(shrunk, x);
+                return ok;
+            },
+            [](const Vec3<Real>&, int, uint32_t) {});
+        if (!pass_bits) return true;
+        const uint32_t cls = lm.brick_class[ub];
+        const uint8_t* first = lm.q + size_t(lm.node_first[ub]) * lm.lights;
+        if ((pass_bits & lm.class_a[ub]) && !common.take(first)) return false;
+        const uint64_t in_b = pass_bits & ~lm.class_a[ub];
+        if (in_b && ((cls >> 30) & 1u))
+            return common.take(first + size_t((cls >> 24) & 63u) * lm.lights);
+        for (uint64_t bits = in_b; bits; bits &= bits - 1) {
+            const uint64_t below = lm.node_mask[ub] & ((bits & (~bits + 1)) - 1);
+            if (!common.take(first + size_t(__builtin_popcountll(below)) * lm.lights))
+                return false;
+        }
+        return true;
+    });
+    return agree ? common.ref : nullptr;
 }
 
 /// vbar[light][lane] = q[light] / 255 for the lanes in `lanes`, a packet store per light.

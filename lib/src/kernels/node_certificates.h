@@ -141,24 +141,27 @@ inline Vec3<S> slot_position(const LightMeshData<S>& lm, int32_t bi, int32_t bj,
     return lm.node(4 * bi + (s & 3), 4 * bj + ((s >> 2) & 3), 4 * bk + (s >> 4));
 }
 
-/// Sets the certificate bits of the nodes of used brick ub whose slots are in `slots` (all
-/// of them when clearing: set = false), a word at a time: the brick's nodes have
-/// consecutive indices, and other bricks' nodes may share the first and last word.
+/// Clears the certificate bits of used brick ub's nodes: the range [first, first + n) of node
+/// indices, a word at a time (other bricks' nodes may share the first and last word).
 template <class S>
-void set_node_bits(const LightMeshData<S>& lm, uint32_t ub, uint64_t slots, bool set) {
+void clear_node_bits(const LightMeshData<S>& lm, uint32_t ub) {
+    const uint32_t first = lm.node_first[ub];
+    const uint32_t end = first + uint32_t(__builtin_popcountll(lm.node_mask[ub]));
+    for (uint32_t w = first >> 5; w <= (end - 1) >> 5; ++w) {
+        const uint32_t lo = std::max(first, w << 5) - (w << 5);
+        const uint32_t hi = std::min(end, (w + 1) << 5) - (w << 5);  // 1..32
+        const uint32_t bits =
+            (hi == 32 ? ~uint32_t(0) : (uint32_t(1) << hi) - 1) & ~((uint32_t(1) << lo) - 1);
+        atomic::fetch_and(&lm.cert_bits[w], ~bits);
+    }
+}
+
+/// Sets the certificate bits of the nodes of used brick ub whose slots are in `slots`, one
+/// atomic or per word.
+template <class S>
+void set_node_bits(const LightMeshData<S>& lm, uint32_t ub, uint64_t slots) {
     const uint64_t mask = lm.node_mask[ub];
     const uint32_t first = lm.node_first[ub];
-    if (!set) {  // the range [first, first + n), word by word
-        const uint32_t end = first + uint32_t(__builtin_popcountll(mask));
-        for (uint32_t w = first >> 5; w <= (end - 1) >> 5; ++w) {
-            const uint32_t lo = std::max(first, w << 5) - (w << 5);
-            const uint32_t hi = std::min(end, (w + 1) << 5) - (w << 5);  // 1..32
-            const uint32_t bits = (hi == 32 ? ~uint32_t(0) : (uint32_t(1) << hi) - 1) &
-                                  ~((uint32_t(1) << lo) - 1);
-            atomic::fetch_and(&lm.cert_bits[w], ~bits);
-        }
-        return;
-    }
     uint32_t word = 0, acc = 0;
     for (uint64_t b = slots & mask; b; b &= b - 1) {
         const uint32_t idx =
@@ -302,7 +305,6 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                         for (uint32_t w = strikers & open; w; w &= w - 1) {
                             const int k = __builtin_ctz(w);
                             Key& key = keys[k];
-                            if (!key.live) continue;
                             const Vec3<S> gap = vmax(vmax(key.lo - c1, c0 - key.hi), zero);
                             if (dot(gap, gap) > R2) continue;
                             S lo, hi;
@@ -334,8 +336,7 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
                 }
     uint64_t cert = 0;  // slots of certified nodes
     for (int k = 0; k < nkeys; ++k) cert |= keys[k].live;
-    // Slot bits to node bits (node index order), one atomic or per word.
-    set_node_bits(lm, ub, cert, true);
+    set_node_bits(lm, ub, cert);  // slot bits to node bits (node index order)
 }
 
 /// Whether used brick ub's certificates are there, computing them first when nobody has;
@@ -353,7 +354,7 @@ bool certificates_ready(const GridData<S>& g, const LightMeshData<S>& lm, uint32
         if (((w >> shift) & 3u) != cert_empty) return false;
     } while (!atomic::compare_exchange_acquire(word, &w, w | (uint32_t(cert_busy) << shift)));
     // The bits of its nodes may be left from an earlier build.
-    set_node_bits(lm, ub, 0, false);
+    clear_node_bits(lm, ub);
     certify_brick<Real>(g, lm, ub);
     atomic::fetch_xor_release(word, uint32_t(cert_done ^ cert_busy) << shift);  // busy -> done
     return true;
