@@ -224,6 +224,18 @@ template <class F>
     }
 }
 
+/// Calls f(0), ..., f(NL - 1) with constant indices. GCC does not unroll such a loop at -O2
+/// and then keeps per-light sums in memory; with 4 lights that cost the group pass 1.2 % of
+/// the render's instructions.
+template <class F, size_t... I>
+LMM_FORCE_INLINE void for_each_fixed_light_(F& f, std::index_sequence<I...>) {
+    (f(uint32_t(I)), ...);
+}
+template <uint32_t NL, class F>
+LMM_FORCE_INLINE void for_each_fixed_light(F&& f) {
+    for_each_fixed_light_(f, std::make_index_sequence<NL>());
+}
+
 /// Per-light sums of node bytes for nl lights, NL of them fixed at compile time (0: nl read at
 /// run time); the fixed form adds with constant indices, so that the sums live in registers.
 template <uint32_t NL>
@@ -234,12 +246,9 @@ struct ByteSums {
         if constexpr (NL == 0) {
             for (uint32_t li = 0; li < nl; ++li) s[li] += q[li];
         } else {
-            add_fixed(q, std::make_index_sequence<NL>());
+            for_each_fixed_light<NL>(
+                [&](uint32_t li) __attribute__((always_inline)) { s[li] += q[li]; });
         }
-    }
-    template <size_t... I>
-    LMM_FORCE_INLINE void add_fixed(const uint8_t* q, std::index_sequence<I...>) {
-        ((s[I] += q[I]), ...);
     }
     void add_to(uint32_t* sum) const {
         for (uint32_t li = 0; li < nl; ++li) sum[li] += s[li];
@@ -930,8 +939,14 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                 if (num::none(seen)) return;
             }
             m = m + num::select(seen, one, zero);
-            for (uint32_t li = 0; li < nl; ++li)
+            auto add = [&](uint32_t li) __attribute__((always_inline)) {
                 acc[li] = acc[li] + num::select(seen, Real(byte_value<S>(q[li])), zero);
+            };
+            if constexpr (NL == 0) {
+                for (uint32_t li = 0; li < nl; ++li) add(li);
+            } else {
+                for_each_fixed_light<NL>(add);
+            }
         };
         for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk, uint32_t ub)
                                           __attribute__((always_inline)) {
