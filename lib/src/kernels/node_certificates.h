@@ -223,6 +223,34 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
     Key keys[max_keys];
     int nkeys = 0;
     const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * L;
+    // The nodes `slots` (all with bytes q) join the key (side_of, side, q).
+    auto join = [&](const SurfaceSide<S>& side_of, int side, const uint8_t* q, uint64_t slots) {
+        int k = 0;
+        while (k < nkeys && !(keys[k].side_of.p == side_of.p && keys[k].side == side &&
+                              same_bytes(keys[k].q, q, L)))
+            ++k;
+        // The box of the slots, from the coordinates they use along each axis.
+        uint32_t occ[3];
+        slot_occupancy(slots, occ);
+        const Vec3<S> lo = lm.node(4 * bc[0] + __builtin_ctz(occ[0]),
+                                   4 * bc[1] + __builtin_ctz(occ[1]),
+                                   4 * bc[2] + __builtin_ctz(occ[2]));
+        const Vec3<S> hi = lm.node(4 * bc[0] + 31 - __builtin_clz(occ[0]),
+                                   4 * bc[1] + 31 - __builtin_clz(occ[1]),
+                                   4 * bc[2] + 31 - __builtin_clz(occ[2]));
+        if (k == nkeys) {
+            if (nkeys == max_keys) return;
+            keys[k].side_of = side_of, keys[k].side = side, keys[k].q = q;
+            keys[k].live = 0, keys[k].lo = lo, keys[k].hi = hi;
+            ++nkeys;
+        }
+        keys[k].live |= slots;
+        keys[k].lo = vmin(keys[k].lo, lo), keys[k].hi = vmax(keys[k].hi, hi);
+    };
+    const uint32_t cls0 = lm.brick_class[ub];
+    const uint64_t in_a = lm.class_a[ub];
+    const bool b_uniform = (cls0 >> 30) & 1u;
+    const uint8_t* qb = q0 + size_t((cls0 >> 24) & 63u) * L;
     for (int i = 0; i < count; ++i) {
         const uint64_t own = slot_of[i] & single;
         if (!own || !has_sides(g.prims[ids[i]])) continue;
@@ -233,24 +261,21 @@ void certify_brick(const GridData<S>& g, const LightMeshData<S>& lm, uint32_t ub
         const uint64_t neg = passing(bc[0], bc[1], bc[2], own, [&](const Vec3<Real>& x) {
             return side_of(x) < Real(-tol);
         });
-        for (uint64_t bits = pos | neg; bits; bits &= bits - 1) {
-            const int s = __builtin_ctzll(bits);
-            const int side = ((pos >> s) & 1) ? 1 : -1;
-            const uint8_t* qx =
-                q0 + size_t(__builtin_popcountll(mask & ((uint64_t(1) << s) - 1))) * L;
-            int k = 0;
-            while (k < nkeys && !(keys[k].side_of.p == side_of.p && keys[k].side == side &&
-                                  same_bytes(keys[k].q, qx, L)))
-                ++k;
-            const Vec3<S> x = slot_position(lm, bc[0], bc[1], bc[2], s);
-            if (k == nkeys) {
-                if (nkeys == max_keys) continue;
-                keys[k].side_of = side_of, keys[k].side = side, keys[k].q = qx;
-                keys[k].live = 0, keys[k].lo = x, keys[k].hi = x;
-                ++nkeys;
-            }
-            keys[k].live |= uint64_t(1) << s;
-            keys[k].lo = vmin(keys[k].lo, x), keys[k].hi = vmax(keys[k].hi, x);
+        // The nodes join their keys in slot order, as wholes where they share bytes by class
+        // (brick_summary: class A has the first node's bytes, class B its first node's when
+        // uniform); the lowest node of a whole decides, as it would one node at a time.
+        for (uint64_t todo = pos | neg; todo;) {
+            const int s = __builtin_ctzll(todo);
+            const uint64_t bit = uint64_t(1) << s;
+            const int side = (pos & bit) ? 1 : -1;
+            const uint64_t on_side = side > 0 ? pos : neg;
+            uint64_t slots = bit;
+            const uint8_t* q = qb;
+            if (in_a & bit) slots = on_side & in_a, q = q0;
+            else if (b_uniform) slots = on_side & ~in_a;
+            else q = q0 + size_t(__builtin_popcountll(mask & (bit - 1))) * L;
+            join(side_of, side, q, slots);
+            todo &= ~slots;
         }
     }
     uint32_t open = (1u << nkeys) - 1;  // keys with live nodes
