@@ -1187,6 +1187,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     uint32_t certified = 0;
     const uint8_t* left_q = nullptr;  // bytes of a stored front node that is not certified
     bool mixed = false;               // two such differ
+    constexpr int max_known = 8;      // certified front nodes: their bytes and a lane of each
+    const uint8_t* known_q[max_known];
+    int known_lane[max_known], n_known = 0;
     // The lanes' front nodes mostly share a brick or two: the lanes of one brick are found by
     // one packet compare and the brick is looked up once for them.
     const Real quarter(S(0.25));
@@ -1226,7 +1229,31 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             }
             settle_lanes<Real>(lm, q, lanes_of_node, vbar);
             certified |= lanes_of_node;
+            if (n_known < max_known) known_q[n_known] = q, known_lane[n_known++] = k;
         }
+    }
+    // A certified node settles every point whose D(P) holds it (node_certificates.h), not
+    // only the point whose front node it is: the lanes left try their neighbours' nodes, all
+    // of them at once, by the tests of the group pass (steps 1-2, candidate box, inside_of).
+    for (int c = 0; c < n_known && (group & ~certified); ++c) {
+        const int k = known_lane[c];
+        const Vec3<S> xs = lm.node(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k]));
+        const Vec3<Real> x(xs);
+        const Vec3<Real> dx = x - P;
+        num::Mask<Real> ok = num::mask_from_bits<Real>(group & ~certified) &
+                             (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
+        if (!candidate_box_implied(lm))
+            for (int a = 0; a < 3; ++a) {
+                const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+                const Real ia(a == 0 ? cx[k] : (a == 1 ? cy[k] : cz[k]));
+                Real lo_a, hi_a;
+                candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
+                ok = ok & (ia >= lo_a) & (ia <= hi_a);
+            }
+        if (inside_of) ok = ok & inside_solid(*inside_of, x);
+        const uint32_t more = num::bits(ok);
+        settle_lanes<Real>(lm, known_q[c], more, vbar);
+        certified |= more;
     }
     cnt.points += uint64_t(__builtin_popcount(certified));
     cnt.certified += uint64_t(__builtin_popcount(certified));
