@@ -1079,6 +1079,14 @@ uint32_t front_segments_clear(const GridData<S>& g, const LightMeshData<S>& lm,
     return lanes & num::bits(!segments_blocked(g, near, segment_origins(g, P, ng), xv));
 }
 
+/// The front nodes of a group's lanes (front_node_packet: lattice indices) and the lanes whose
+/// front node passes steps 1-2 and is stored, as the group probe found them.
+template <class S>
+struct FrontNodes {
+    const S *cx, *cy, *cz;
+    uint32_t stored;
+};
+
 /// Packet form of the uniform probe for lanes whose points lie on one primitive, on one side
 /// of it (so that `own_mode` is common): one near-primitive query and one class walk over
 /// the union of their neighbourhoods, then a front node per lane. Fills vbar[light][lane] of
@@ -1088,16 +1096,15 @@ template <class Real, class S = num::Scalar<Real>>
 uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const Vec3<Real>& P,
                         const Vec3<Real>& n, const Vec3<Real>& ng, uint32_t group,
                         uint32_t own, int own_mode, S (*vbar)[num::lanes<Real>],
-                        NearList& near, bool near_ready, LmmCounters& cnt) {
+                        NearList& near, const FrontNodes<S>* front, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S px[L], py[L], pz[L], nx[L], ny[L], nz[L];
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
     num::store(n.x, nx), num::store(n.y, ny), num::store(n.z, nz);
     Vec3<S> plo, phi;
     lanes_box(px, py, pz, group, &plo, &phi);
-    if (!near_ready)
-        near.count = near_primitives(g, plo, phi, near_radius(g, lm), own,
-                                     own_mode == own_tested, near.ids);
+    near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, own_mode == own_tested,
+                                 near.ids);
     near.common = nullptr;
     if (near.count < 0) return 0;
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
@@ -1129,18 +1136,27 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     }
     if (!ref) return 0;
     near.common = ref;  // lanes left to lmm_visibility know their bytes
-    alignas(64) S cx[L], cy[L], cz[L];
-    const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
+    // The lanes' front nodes, and those that pass steps 1-2 and are stored: the probe's, or
+    // found here.
+    alignas(64) S fx[L], fy[L], fz[L];
+    const S *cx = fx, *cy = fy, *cz = fz;
+    uint32_t stored = 0;
+    if (front) {
+        cx = front->cx, cy = front->cy, cz = front->cz;
+        stored = front->stored & group;
+    } else {
+        const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, fx, fy, fz);
+        for (uint32_t b = first_ok; b; b &= b - 1) {
+            const int k = __builtin_ctz(b);
+            if (lm.find(int32_t(fx[k]), int32_t(fy[k]), int32_t(fz[k])) >= 0) stored |= 1u << k;
+        }
+    }
     uint32_t settled = 0;
     if (near.count > 0) {
         // Primitives are near: the lanes' front nodes are tested as lmm_visibility tests its
         // first candidate, all lanes in one packet; the lanes whose node is stored and clear
         // settle, the others list their candidates in lmm_visibility.
-        uint32_t tested = 0;
-        for (uint32_t b = first_ok; b; b &= b - 1) {
-            const int k = __builtin_ctz(b);
-            if (lm.find(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])) >= 0) tested |= 1u << k;
-        }
+        const uint32_t tested = stored;
         if (!tested) return 0;
         const uint32_t clear = front_segments_clear(g, lm, near, P, ng, cx, cy, cz, tested);
         cnt.node_tests += uint64_t(__builtin_popcount(tested));
@@ -1150,9 +1166,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     }
     for (uint32_t b = group; b; b &= b - 1) {
         const int k = __builtin_ctz(b);
-        const bool near_ok = ((first_ok >> k) & 1) &&
-                             lm.find(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k])) >= 0;
-        if (!near_ok) {
+        if (!((stored >> k) & 1)) {
             const Vec3<S> p(px[k], py[k], pz[k]);
             int32_t klo[3], khi[3];
             candidate_box(lm, p, p, klo, khi);
@@ -1179,11 +1193,13 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
                          NearList& near, LmmCounters& cnt) {
     constexpr int L = num::lanes<Real>;
     if (own_mode == own_tested || !has_sides(g.prims[own]))
-        return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near, false, cnt);
+        return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near,
+                              static_cast<const FrontNodes<S>*>(nullptr), cnt);
     const num::Mask<Real> lanes = num::mask_from_bits<Real>(group);
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
+    FrontNodes<S> front{cx, cy, cz, 0};  // for the walk
     uint32_t certified = 0;
     const uint8_t* left_q = nullptr;  // bytes of a stored front node that is not certified
     bool mixed = false;               // two such differ
@@ -1208,7 +1224,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
                                                (bc.z == Real(S(bk))));
         todo &= ~same;
         const int64_t ub = lm.find_brick(bi, bj, bk);
-        if (ub < 0 || !certificates_ready<Real>(g, lm, uint32_t(ub))) continue;
+        if (ub < 0) continue;
+        const bool ready = certificates_ready<Real>(g, lm, uint32_t(ub));
         const uint64_t mask = lm.node_mask[ub];
         const uint32_t first = lm.node_first[ub];
         // Neighbouring lanes often share their front node: each node once, for its lanes.
@@ -1218,10 +1235,11 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             left &= ~lanes_of_node;
             const uint32_t slot = uint32_t(slots[k]);
             if (!((mask >> slot) & 1)) continue;
+            front.stored |= lanes_of_node;
             const uint32_t idx =
                 first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
             const uint8_t* q = lm.q + size_t(idx) * lm.lights;
-            if (!node_certified(lm, idx)) {
+            if (!ready || !node_certified(lm, idx)) {
                 // A candidate of the lanes left: two that differ rule out a common set.
                 if (!left_q) left_q = q;
                 else mixed = mixed || !same_bytes(left_q, q, lm.lights);
@@ -1269,7 +1287,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         near.common = nullptr;
         return certified;
     }
-    return certified | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, false, cnt);
+    return certified | lmm_group_walk(g, lm, P, n, ng, rest, own, own_mode, vbar, near, &front, cnt);
 }
 
 }  // namespace lmm::detail
