@@ -54,6 +54,18 @@ struct LightMeshData {
         *bk = int32_t(b / (uint32_t(bdims[0]) * uint32_t(bdims[1])));
     }
 
+    /// Brick coordinates b[3] of used brick ub advanced to those of used brick ub + 1: the next
+    /// set bit of brick_bits (storage order).
+    void next_brick_xyz(int32_t b[3]) const {
+        uint32_t d = uint32_t((b[2] * bdims[1] + b[1]) * bdims[0] + b[0]) + 1;
+        uint64_t word = brick_bits[d >> 6] & (~uint64_t(0) << (d & 63));
+        while (!word) word = brick_bits[(d = (d | 63) + 1) >> 6];
+        d = (d & ~63u) + uint32_t(__builtin_ctzll(word));
+        b[0] = int32_t(d % uint32_t(bdims[0]));
+        b[1] = int32_t((d / uint32_t(bdims[0])) % uint32_t(bdims[1]));
+        b[2] = int32_t(d / (uint32_t(bdims[0]) * uint32_t(bdims[1])));
+    }
+
     /// Index of the used brick (bi, bj, bk), or -1. Inputs are within bdims.
     int64_t find_brick(int32_t bi, int32_t bj, int32_t bk) const {
         const uint32_t b = uint32_t((bk * bdims[1] + bj) * bdims[0] + bi);

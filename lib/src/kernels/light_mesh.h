@@ -49,21 +49,23 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                                uint32_t b0, uint32_t b1) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L], qs[L];
-    uint32_t index[64];
     const Real ids = lane_ids<Real>();
+    int32_t bc[3];
+    if (b0 < b1) m.brick_xyz(b0, &bc[0], &bc[1], &bc[2]);
     for (uint32_t ub = b0; ub < b1; ++ub) {
-        int32_t bc[3];
-        m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
+        if (ub > b0) m.next_brick_xyz(bc);
         const uint64_t mask = m.node_mask[ub];
+        // The brick's lattice coordinates along each axis, as lm.node forms them.
+        S at[3][4];
+        for (int a = 0; a < 3; ++a)
+            for (int t = 0; t < 4; ++t) at[a][t] = m.origin[a] + m.h * S(4 * bc[a] + t);
         int n = 0;
         for (uint64_t bits = mask; bits; bits &= bits - 1, ++n) {
             const int nb = __builtin_ctzll(bits);
-            const Vec3<S> x = m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3),
-                                     4 * bc[2] + (nb >> 4));
-            xs[n] = x.x, ys[n] = x.y, zs[n] = x.z;
-            index[n] = m.node_first[ub] + uint32_t(n);
+            xs[n] = at[0][nb & 3], ys[n] = at[1][(nb >> 2) & 3], zs[n] = at[2][nb >> 4];
         }
         for (int k = n; k < n + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
+        uint8_t* const q0 = m.q + size_t(m.node_first[ub]) * m.lights;
         for (int base = 0; base < n; base += L) {
             const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
                                num::load<Real>(zs + base));
@@ -76,7 +78,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                 const Real v = transmittance(g, x, dir, dist, valid);
                 num::store(quantize_visibility(v), qs);
                 for (int k = 0; k < L && base + k < n; ++k)
-                    m.q[size_t(index[base + k]) * m.lights + li] = uint8_t(qs[k]);
+                    q0[size_t(base + k) * m.lights + li] = uint8_t(qs[k]);
             }
         }
         brick_summary(m, ub, n);
