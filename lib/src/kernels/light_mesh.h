@@ -1183,8 +1183,9 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
 }
 
 /// The LMM shortcuts for lanes whose points lie on one primitive, on one side of it (so that
-/// `own_mode` is common). Lanes whose front node is certified (node_certificates.h: then it is
-/// visible) settle with its bytes; the others go through lmm_group_walk. Fills
+/// `own_mode` is common). Lanes whose D(P) holds a certified node (node_certificates.h: then
+/// it is visible) settle with its bytes: first the group's node, then each lane's front node
+/// and the other lanes' ones; the others go through lmm_group_walk. Fills
 /// vbar[light][lane] of the lanes it settles and returns their bits; the others go to the
 /// group pass (group_literal) or lmm_visibility, which take the group's near list from
 /// `near` (the walk's).
@@ -1197,12 +1198,56 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     if (own_mode == own_tested || !has_sides(g.prims[own]))
         return lmm_group_walk(g, lm, P, n, ng, group, own, own_mode, vbar, near,
                               static_cast<const FrontNodes<S>*>(nullptr), cnt);
-    const num::Mask<Real> lanes = num::mask_from_bits<Real>(group);
     const Prim<S>* inside_of = own_mode == own_blocks_outside ? &g.prims[own] : nullptr;
+    // A certified node settles every point whose D(P) holds it (node_certificates.h), not
+    // only the point whose front node it is. The lanes of `left` that node (i, j, k) passes
+    // steps 1-2 for (and the candidate box, inside_of), all at once, settle with its bytes q.
+    auto settle_by = [&](int32_t i, int32_t j, int32_t k, const uint8_t* q, uint32_t left) {
+        const Vec3<Real> x(lm.node(i, j, k));
+        const Vec3<Real> dx = x - P;
+        num::Mask<Real> ok = num::mask_from_bits<Real>(left) & (dot(dx, dx) <= Real(lm.r2)) &
+                             (dot(dx, n) > Real(lm.eps));
+        if (!candidate_box_implied(lm))
+            for (int a = 0; a < 3; ++a) {
+                const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+                const Real ia(S(a == 0 ? i : (a == 1 ? j : k)));
+                Real lo_a, hi_a;
+                candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
+                ok = ok & (ia >= lo_a) & (ia <= hi_a);
+            }
+        if (inside_of) ok = ok & inside_solid(*inside_of, x);
+        const uint32_t more = num::bits(ok);
+        settle_lanes<Real>(lm, q, more, vbar);
+        return more;
+    };
+    uint32_t certified = 0;
+    // First the group's node: the node nearest the middle of its first and last lanes' points
+    // P + n r / 2 (a tile's opposite corners), which mostly serves the whole group.
+    {
+        const int ka = __builtin_ctz(group), kb = 31 - __builtin_clz(group);
+        const S half_r = S(0.5) * lm.r;
+        const Vec3<S> mid = (lane(P, ka) + lane(n, ka) * half_r + lane(P, kb) +
+                             lane(n, kb) * half_r) * S(0.5) - lm.origin;
+        const int32_t i = int32_t(std::floor(mid.x * lm.inv_h + S(0.5))),
+                      j = int32_t(std::floor(mid.y * lm.inv_h + S(0.5))),
+                      k = int32_t(std::floor(mid.z * lm.inv_h + S(0.5)));
+        uint32_t ub = 0;
+        const int64_t f = i >= 0 && j >= 0 && k >= 0 && i < lm.dims[0] && j < lm.dims[1] &&
+                                  k < lm.dims[2]
+                              ? lm.find(i, j, k, &ub)
+                              : -1;
+        if (f >= 0 && certificates_ready<Real>(g, lm, ub) && node_certified(lm, uint32_t(f)))
+            certified = settle_by(i, j, k, lm.q + size_t(f) * lm.lights, group);
+        if (certified == group) {
+            cnt.points += uint64_t(__builtin_popcount(certified));
+            cnt.certified += uint64_t(__builtin_popcount(certified));
+            return certified;
+        }
+    }
+    const num::Mask<Real> lanes = num::mask_from_bits<Real>(group & ~certified);
     alignas(64) S cx[L], cy[L], cz[L];
     const uint32_t first_ok = front_node_packet(lm, P, n, lanes, inside_of, cx, cy, cz);
     FrontNodes<S> front{cx, cy, cz, 0};  // for the walk
-    uint32_t certified = 0;
     const uint8_t* left_q = nullptr;  // bytes of a stored front node that is not certified
     bool mixed = false;               // two such differ
     constexpr int max_known = 8;      // certified front nodes: their bytes and a lane of each
@@ -1252,28 +1297,11 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
             if (n_known < max_known) known_q[n_known] = q, known_lane[n_known++] = k;
         }
     }
-    // A certified node settles every point whose D(P) holds it (node_certificates.h), not
-    // only the point whose front node it is: the lanes left try their neighbours' nodes, all
-    // of them at once, by the tests of the group pass (steps 1-2, candidate box, inside_of).
+    // The lanes left try the other lanes' certified front nodes.
     for (int c = 0; c < n_known && (group & ~certified); ++c) {
         const int k = known_lane[c];
-        const Vec3<S> xs = lm.node(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k]));
-        const Vec3<Real> x(xs);
-        const Vec3<Real> dx = x - P;
-        num::Mask<Real> ok = num::mask_from_bits<Real>(group & ~certified) &
-                             (dot(dx, dx) <= Real(lm.r2)) & (dot(dx, n) > Real(lm.eps));
-        if (!candidate_box_implied(lm))
-            for (int a = 0; a < 3; ++a) {
-                const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-                const Real ia(a == 0 ? cx[k] : (a == 1 ? cy[k] : cz[k]));
-                Real lo_a, hi_a;
-                candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
-                ok = ok & (ia >= lo_a) & (ia <= hi_a);
-            }
-        if (inside_of) ok = ok & inside_solid(*inside_of, x);
-        const uint32_t more = num::bits(ok);
-        settle_lanes<Real>(lm, known_q[c], more, vbar);
-        certified |= more;
+        certified |= settle_by(int32_t(cx[k]), int32_t(cy[k]), int32_t(cz[k]), known_q[c],
+                               group & ~certified);
     }
     cnt.points += uint64_t(__builtin_popcount(certified));
     cnt.certified += uint64_t(__builtin_popcount(certified));
