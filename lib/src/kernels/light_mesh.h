@@ -1202,7 +1202,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     // A certified node settles every point whose D(P) holds it (node_certificates.h), not
     // only the point whose front node it is. The lanes of `left` that node (i, j, k) passes
     // steps 1-2 for (and the candidate box, inside_of), all at once, settle with its bytes q.
-    auto settle_by = [&](int32_t i, int32_t j, int32_t k, const uint8_t* q, uint32_t left) {
+    auto settle_by = [&](int32_t i, int32_t j, int32_t k, const uint8_t* q, uint32_t left)
+                         __attribute__((always_inline)) {
         const Vec3<Real> x(lm.node(i, j, k));
         const Vec3<Real> dx = x - P;
         num::Mask<Real> ok = num::mask_from_bits<Real>(left) & (dot(dx, dx) <= Real(lm.r2)) &
