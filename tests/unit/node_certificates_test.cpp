@@ -270,6 +270,25 @@ TEST(NodeCertificates, RecomputingForgetsThem) {
     }
 }
 
+// Renders sc with options o (shortcuts on: *prep, *with) and again without shortcuts, and
+// expects the two pictures bit for bit equal.
+void expect_shortcuts_change_no_bit(const SceneDesc& sc, host::JobOptions o,
+                                    host::Prepared* prep, host::Frame* with,
+                                    const std::string& name) {
+    host::Frame without;
+    host::Prepared literal;
+    std::string err;
+    o.lmm_shortcuts = true;
+    ASSERT_TRUE(host::run(sc, o, prep, with, &err)) << name << ": " << err;
+    o.lmm_shortcuts = false;
+    ASSERT_TRUE(host::run(sc, o, &literal, &without, &err)) << name << ": " << err;
+    ASSERT_EQ(with->rgb.size(), without.rgb.size()) << name;
+    size_t differ = 0;
+    for (size_t k = 0; k < with->rgb.size(); ++k)
+        differ += std::memcmp(&with->rgb[k], &without.rgb[k], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << name << ": channels differ";
+}
+
 // The shortcuts (certificates among them) are exact with several lights too, where a node's
 // bytes must agree for every light: fig1 with its light replaced by 3, 4 and 6 lights around it
 // (the 4-light case packs bytes differently from the others in the kernels' sums), both paths,
@@ -292,20 +311,48 @@ TEST(NodeCertificates, ShortcutsChangeNoBitWithSeveralLights) {
             sc.lights.push_back(q);
         }
         for (Path path : {Path::simd, Path::reference}) {
-            host::Frame with, without;
-            host::Prepared p1, p2;
-            std::string err;
-            host::JobOptions o = lmm_job(path);
-            ASSERT_TRUE(host::run(sc.desc(), o, &p1, &with, &err)) << err;
-            o.lmm_shortcuts = false;
-            ASSERT_TRUE(host::run(sc.desc(), o, &p2, &without, &err)) << err;
-            ASSERT_EQ(with.rgb.size(), without.rgb.size());
-            size_t differ = 0;
-            for (size_t k = 0; k < with.rgb.size(); ++k)
-                differ += std::memcmp(&with.rgb[k], &without.rgb[k], sizeof(float)) != 0;
-            EXPECT_EQ(differ, 0u)
-                << n << " lights, " << (path == Path::simd ? "simd" : "reference");
+            host::Frame with;
+            host::Prepared prep;
+            expect_shortcuts_change_no_bit(
+                sc.desc(), lmm_job(path), &prep, &with,
+                std::to_string(n) + " lights, " + (path == Path::simd ? "simd" : "reference"));
             EXPECT_GT(with.stats.lmm_certified_points, 0u) << n << " lights";
+        }
+    }
+}
+
+// The shortcuts (the probe's group node and the lanes' own and neighbouring front nodes, the
+// walks, the group pass) are exact across lattice settings, and where the candidate box tests
+// may not be skipped: fig1 at 160x120 for several (h, kI), and moved 100 units along x (its
+// lattice step is then small against the coordinates, so every box test runs), simd path,
+// the pictures with and without shortcuts bit for bit.
+TEST(NodeCertificates, ShortcutsChangeNoBitAcrossSettings) {
+    nff::NffScene base;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &base));
+    base.camera.width = 160, base.camera.height = 120;
+    struct Case {
+        float h, ki, dx;
+    };
+    for (const Case& c : {Case{0.05f, 2.0f, 0.0f}, Case{0.15f, 1.25f, 0.0f},
+                          Case{0.15f, 3.0f, 0.0f}, Case{0.3f, 1.0f, 0.0f},
+                          Case{0.15f, 2.0f, 100.0f}}) {
+        nff::NffScene sc = base;
+        for (Sphere& sp : sc.spheres) sp.centre.x += c.dx;
+        for (Float3& v : sc.polygon_vertices) v.x += c.dx;
+        for (PointLight& l : sc.lights) l.position.x += c.dx;
+        sc.camera.from.x += c.dx, sc.camera.at.x += c.dx;
+        const std::string name = "h " + std::to_string(c.h) + ", kI " + std::to_string(c.ki) +
+                                 ", moved " + std::to_string(c.dx);
+        host::JobOptions o = lmm_job(Path::simd);
+        o.h = c.h, o.ki = c.ki;
+        host::Frame with;
+        host::Prepared p1;
+        expect_shortcuts_change_no_bit(sc.desc(), o, &p1, &with, name);
+        EXPECT_GT(with.stats.lmm_certified_points, with.stats.lmm_points / 2) << name;
+        if (c.dx != 0) {
+            EXPECT_FALSE(
+                detail::candidate_box_implied(detail::light_mesh_data<float>(p1.mesh.data)))
+                << name << ": the box tests were skipped, the case shows nothing";
         }
     }
 }
