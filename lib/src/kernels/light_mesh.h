@@ -202,6 +202,22 @@ inline bool candidate_box_implied(const LightMeshData<S>& lm) {
     return lm.h > S(0.01) * mag + S(0.01) * lm.r;
 }
 
+/// Lanes whose candidate box (candidate_bounds around their point P) holds the node of lattice
+/// indices (i, j, k), as numbers; works on one point or a packet.
+template <class Real, class S>
+inline num::Mask<Real> in_candidate_box(const LightMeshData<S>& lm, const Vec3<Real>& P,
+                                        const Real& i, const Real& j, const Real& k) {
+    num::Mask<Real> ok(true);
+    for (int a = 0; a < 3; ++a) {
+        const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
+        const Real ia = a == 0 ? i : (a == 1 ? j : k);
+        Real lo_a, hi_a;
+        candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
+        ok = ok & (ia >= lo_a) & (ia <= hi_a);
+    }
+    return ok;
+}
+
 template <class S>
 void candidate_box(const LightMeshData<S>& lm, const Vec3<S>& plo, const Vec3<S>& phi,
                    int32_t lo[3], int32_t hi[3]) {
@@ -642,14 +658,7 @@ uint32_t front_node_packet(const LightMeshData<S>& lm, const Vec3<Real>& P, cons
     // axis, and the box reaches r from P (rounded out to whole nodes), so from kI = 1.25 on
     // the node is inside by at least h / 8, far beyond the rounding of either (lattice
     // coordinates are below 2^16): the test could only pass.
-    if (lm.r < S(1.25) * lm.h)
-        for (int a = 0; a < 3; ++a) {
-            const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-            const Real ia = a == 0 ? ci.x : (a == 1 ? ci.y : ci.z);
-            Real lo_a, hi_a;
-            candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
-            ok = ok & (ia >= lo_a) & (ia <= hi_a);
-        }
+    if (lm.r < S(1.25) * lm.h) ok = ok & in_candidate_box(lm, P, ci.x, ci.y, ci.z);
     if (inside_of) ok = ok & inside_solid(*inside_of, x);
     num::store(ci.x, cx), num::store(ci.y, cy), num::store(ci.z, cz);
     return num::bits(ok);
@@ -1209,13 +1218,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         num::Mask<Real> ok = num::mask_from_bits<Real>(left) & (dot(dx, dx) <= Real(lm.r2)) &
                              (dot(dx, n) > Real(lm.eps));
         if (!candidate_box_implied(lm))
-            for (int a = 0; a < 3; ++a) {
-                const Real pa = a == 0 ? P.x : (a == 1 ? P.y : P.z);
-                const Real ia(S(a == 0 ? i : (a == 1 ? j : k)));
-                Real lo_a, hi_a;
-                candidate_bounds(lm, a, pa, pa, &lo_a, &hi_a);
-                ok = ok & (ia >= lo_a) & (ia <= hi_a);
-            }
+            ok = ok & in_candidate_box(lm, P, Real(S(i)), Real(S(j)), Real(S(k)));
         if (inside_of) ok = ok & inside_solid(*inside_of, x);
         const uint32_t more = num::bits(ok);
         settle_lanes<Real>(lm, q, more, vbar);
@@ -1288,7 +1291,9 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
                 first + uint32_t(__builtin_popcountll(mask & ((uint64_t(1) << slot) - 1)));
             const uint8_t* q = lm.q + size_t(idx) * lm.lights;
             if (!ready || !node_certified(lm, idx)) {
-                // A candidate of the lanes left: two that differ rule out a common set.
+                // A candidate of the lanes left: two that differ rule out a common set (unless
+                // the neighbours' nodes below settle their lanes; skipping the walk then costs
+                // time only, the group pass being exact).
                 if (!left_q) left_q = q;
                 else mixed = mixed || !same_bytes(left_q, q, lm.lights);
                 continue;
@@ -1309,7 +1314,8 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     const uint32_t rest = group & ~certified;
     if (!rest) return certified;
     if (mixed) {
-        // The walk would find no common bytes: only the near list it makes is needed.
+        // The walk would most likely find no common bytes: only the near list it makes is
+        // needed.
         alignas(64) S px[L], py[L], pz[L];
         num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
         Vec3<S> plo, phi;
