@@ -166,6 +166,58 @@ TEST(GridTraversal, SphereThroughCountsTwiceEndingInsideOnce) {
     EXPECT_EQ(detail::transmittance<double>(g, o, d, 3.0, true), 1.0);
 }
 
+// A segment from outside the grid that enters it through a polygon lying on the scene's
+// bounding box (fig1's table faces) is blocked by that polygon: its root and the grid entry
+// round apart, and the walk must still count it (light-mesh nodes lie outside the grid,
+// within r of such faces). Origins on a lattice 0.15 in front of the face z = -5, segments
+// to the light, as scalars and as packets.
+template <class Real>
+void check_entry_face_crossings(Precision prec) {
+    using S = num::Scalar<Real>;
+    constexpr int L = num::lanes<Real>;
+    nff::NffScene nff;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &nff));
+    const SceneDesc scene = nff.desc();
+    test::BuiltGrid bg;
+    ASSERT_TRUE(test::build_grid(scene, prec, &bg));
+    const auto& g = detail::grid_data<S>(bg.grid.data);
+    const Vec3<S> light(S(-7), S(8), S(1));
+    int blocked = 0, rays = 0;
+    for (int j = 0; j < 10; ++j)
+        for (int i0 = 0; i0 < 80; i0 += L) {
+            alignas(64) S ox[L], oy[L], oz[L], got[L];
+            std::vector<Ray<S>> lane(L);
+            for (int k = 0; k < L; ++k) {
+                Ray<S>& r = lane[size_t(k)];
+                r.o = Vec3<S>(S(-6) + S(0.15) * S(1 + i0 + k), S(-0.05) * S(j), S(-5.15));
+                const Vec3<S> to = light - r.o;
+                r.t_max = detail::length(to);
+                r.d = to * (S(1) / r.t_max);
+                ox[k] = r.o.x, oy[k] = r.o.y, oz[k] = r.o.z;
+            }
+            const Vec3<Real> o(num::load<Real>(ox), num::load<Real>(oy), num::load<Real>(oz));
+            const Vec3<Real> to = Vec3<Real>(light) - o;
+            const Real dist = detail::length(to);
+            const Vec3<Real> d = to * (num::constant<Real>(1.0) / dist);
+            num::store(detail::transmittance<Real>(g, o, d, dist, num::Mask<Real>(true)), got);
+            for (int k = 0; k < L; ++k) {
+                const Ray<S>& r = lane[size_t(k)];
+                const Brute<S> b = brute_force(g, r);
+                ASSERT_EQ(got[k], b.transmit)
+                    << "origin (" << r.o.x << ", " << r.o.y << ", " << r.o.z << "), "
+                    << b.crossings << " crossings";
+                blocked += b.transmit == S(0), ++rays;
+            }
+        }
+    EXPECT_GT(blocked, rays / 4);
+}
+
+TEST(GridTraversal, CountsCrossingsOnTheEntryFace) {
+    check_entry_face_crossings<double>(Precision::f64);
+    check_entry_face_crossings<float>(Precision::f32);
+    check_entry_face_crossings<port::Real>(Precision::f32);
+}
+
 // Packets of port::Real lanes give, lane by lane, what the scalar float traversal gives, for
 // incoherent packets (every lane its own random ray) and coherent ones (one origin, a narrow
 // cone of directions, which share cells), with some lanes masked off.

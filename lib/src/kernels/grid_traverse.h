@@ -80,7 +80,10 @@ inline void traverse(const GridData<S>& g, const Vec3<Real>& o, const Vec3<Real>
     const Vec3<Real> t_delta = mul(Vec3<Real>(g.cell), Vec3<Real>(num::abs(inv.x),
                                                                   num::abs(inv.y),
                                                                   num::abs(inv.z)));
-    Real t_enter = t_in;
+    // The first cell's span starts at t_min, not at the grid entry t_in: a ray from outside
+    // the grid (a light-mesh node beside a polygon on the scene's bounding box) meets that
+    // polygon at the entry, and its root and t_in round apart; no primitive lies before it.
+    Real t_enter = t_min;
     uint32_t steps = 0, lanes_served = 0;
 
     for (;;) {
