@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 // geom/distance.h uses SceneDesc without including lmm/scene.h (reported): include it first.
@@ -333,6 +335,118 @@ TEST(CandidateBox, SkippedTestsCouldOnlyPass) {
     test::BuiltMesh fine;
     ASSERT_TRUE(test::build_mesh(scene, grid.grid, 0.05f, 2.0f, Path::simd, &fine));
     EXPECT_FALSE(detail::candidate_box_implied(detail::light_mesh_data<float>(fine.mesh.data)));
+}
+
+
+// Node rays without the grid (kernels/node_rays.h): for every brick of a mesh and every light,
+// the primitives the cull keeps give each packet of node rays the transmittance the grid walk
+// gives, bit for bit, on the reference and the SIMD number types. The lights are the scenes'
+// own, a ring of 4 around fig1's, and lights placed where the cull's tests are at their
+// limits: on the table top's plane, inside the semitransparent sphere and right above a
+// brick. fig5 holds two semitransparent spheres, so some bricks must take the grid walk.
+template <class Real>
+void expect_direct_node_rays_match_the_grid(const char* file, float h,
+                                            const std::vector<Float3>& extra_lights,
+                                            bool expect_fallback) {
+    using S = num::Scalar<Real>;
+    constexpr int L = num::lanes<Real>;
+    nff::NffScene nff;
+    ASSERT_TRUE(test::load_scene(file, &nff));
+    SceneDesc scene = nff.desc();
+    std::vector<PointLight> lights(scene.lights, scene.lights + scene.light_count);
+    for (const Float3& at : extra_lights) {
+        PointLight l = lights[0];
+        l.position = at;
+        lights.push_back(l);
+    }
+    scene.lights = lights.data(), scene.light_count = uint32_t(lights.size());
+    const bool f64 = std::is_same<S, double>::value;
+    test::BuiltGrid grid;
+    ASSERT_TRUE(test::build_grid(scene, f64 ? Precision::f64 : Precision::f32, &grid));
+    test::BuiltMesh mesh;
+    ASSERT_TRUE(test::build_mesh(scene, grid.grid, h, 2.0f, f64 ? Path::reference : Path::simd,
+                                 &mesh));
+    const auto& g = detail::grid_data<S>(grid.grid.data);
+    const auto& m = detail::light_mesh_data<S>(mesh.mesh.data);
+    ASSERT_LE(g.prim_count, detail::direct_node_ray_prims);
+    uint64_t direct = 0, walked = 0, kept_sum = 0, rays = 0, mismatches = 0, shadowed = 0;
+    uint32_t kept[detail::direct_node_ray_prims];
+    for (uint32_t ub = 0; ub < m.bricks; ++ub) {
+        int32_t bc[3];
+        m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
+        const Vec3<S> lo = m.node(4 * bc[0], 4 * bc[1], 4 * bc[2]);
+        const Vec3<S> hi = m.node(4 * bc[0] + 3, 4 * bc[1] + 3, 4 * bc[2] + 3);
+        alignas(64) S xs[64], ys[64], zs[64];
+        int n = 0;
+        for (int nb = 0; nb < 64; ++nb)
+            if ((m.node_mask[ub] >> nb) & 1) {
+                const Vec3<S> x =
+                    m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3), 4 * bc[2] + (nb >> 4));
+                xs[n] = x.x, ys[n] = x.y, zs[n] = x.z, ++n;
+            }
+        for (uint32_t li = 0; li < scene.light_count; ++li) {
+            const Float3& lp = scene.lights[li].position;
+            const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
+            const int kn = detail::node_ray_prims(g, lo, hi, ls, kept);
+            if (kn < 0) {
+                ++walked;
+                continue;
+            }
+            ++direct, kept_sum += uint64_t(kn);
+            for (int base = 0; base < n; base += L) {
+                alignas(64) S px[L], py[L], pz[L];
+                for (int k = 0; k < L; ++k) {
+                    const int at = std::min(base + k, n - 1);
+                    px[k] = xs[at], py[k] = ys[at], pz[k] = zs[at];
+                }
+                const Vec3<Real> x(num::load<Real>(px), num::load<Real>(py), num::load<Real>(pz));
+                const Vec3<Real> to = Vec3<Real>(ls) - x;
+                const Real dist = detail::length(to);
+                const Vec3<Real> dir = to * (num::constant<Real>(1.0) / dist);
+                const num::Mask<Real> valid(true);
+                alignas(64) S a[L], b[L];
+                num::store(detail::node_ray_transmittance(g, kept, kn, x, dir, dist, valid), a);
+                num::store(detail::transmittance(g, x, dir, dist, valid), b);
+                for (int k = 0; k < L && base + k < n; ++k) {
+                    ++rays;
+                    shadowed += b[k] < S(1);
+                    if (std::memcmp(&a[k], &b[k], sizeof(S)) != 0 && ++mismatches <= 5)
+                        ADD_FAILURE() << file << " brick " << ub << " light " << li
+                                      << " node (" << px[k] << ", " << py[k] << ", " << pz[k]
+                                      << "): direct " << a[k] << ", grid walk " << b[k];
+                }
+            }
+        }
+    }
+    EXPECT_EQ(mismatches, 0u) << file;
+    EXPECT_GT(rays, 10000u) << file;
+    EXPECT_GT(shadowed, rays / 20) << file << ": too few shadowed rays to test anything";
+    // The cull keeps fewer primitives than the scene has (else it only costs).
+    EXPECT_LT(double(kept_sum), 0.5 * double(direct) * double(g.prim_count)) << file;
+    if (expect_fallback)
+        EXPECT_GT(walked, 0u) << file;
+    else
+        EXPECT_EQ(walked, 0u) << file;
+}
+
+TEST(DirectNodeRays, EqualTheGridWalkBitForBit) {
+    // fig1: the light ring of the benchmark, one on the table top's plane (y = 0), one inside
+    // the semitransparent sphere (centre (1.4, 2, -0.5)), one just above a lattice node.
+    std::vector<Float3> fig1_lights;
+    for (int i = 0; i < 4; ++i) {
+        const double a = 2 * 3.14159265358979 * i / 4;
+        fig1_lights.push_back({float(-7 + 3 * std::cos(a)), 8.0f, float(1 + 3 * std::sin(a))});
+    }
+    // (Not at x = -8: from there the lines to a row of lattice nodes graze the table's edge
+    // x = -6, y = -0.5 exactly, where either answer is rounding.)
+    fig1_lights.push_back({-8.13f, 0.0f, 0.37f});
+    fig1_lights.push_back({1.4f, 2.3f, -0.5f});
+    fig1_lights.push_back({0.0f, 0.31f, 0.0f});
+    expect_direct_node_rays_match_the_grid<double>("fig1.nff", 0.15f, fig1_lights, false);
+    expect_direct_node_rays_match_the_grid<port::Real>("fig1.nff", 0.15f, fig1_lights, false);
+    expect_direct_node_rays_match_the_grid<port::Real>("fig1.nff", 0.3f, fig1_lights, false);
+    expect_direct_node_rays_match_the_grid<double>("fig5.nff", 0.15f, {}, true);
+    expect_direct_node_rays_match_the_grid<port::Real>("fig5.nff", 0.15f, {}, true);
 }
 
 }  // namespace

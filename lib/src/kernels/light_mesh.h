@@ -36,6 +36,7 @@
 #include <utility>
 #include "geom/light_mesh_data.h"
 #include "kernels/grid_traverse.h"
+#include "kernels/node_rays.h"
 #include "lmm/config.h"
 #include "lmm/light_mesh.h"
 
@@ -50,6 +51,8 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L], qs[L];
     const Real ids = lane_ids<Real>();
+    const bool direct = g.prim_count <= direct_node_ray_prims;
+    uint32_t kept[direct_node_ray_prims];
     int32_t bc[3];
     if (b0 < b1) m.brick_xyz(b0, &bc[0], &bc[1], &bc[2]);
     for (uint32_t ub = b0; ub < b1; ++ub) {
@@ -66,16 +69,23 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
         }
         for (int k = n; k < n + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
         uint8_t* const q0 = m.q + size_t(m.node_first[ub]) * m.lights;
-        for (int base = 0; base < n; base += L) {
-            const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
-                               num::load<Real>(zs + base));
-            const num::Mask<Real> valid = ids < Real(S(n - base));
-            for (uint32_t li = 0; li < m.lights; ++li) {
-                const Float3& lp = s.lights[li].position;
-                const Vec3<Real> to = Vec3<Real>(Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - x;
+        const Vec3<S> blo(at[0][0], at[1][0], at[2][0]), bhi(at[0][3], at[1][3], at[2][3]);
+        for (uint32_t li = 0; li < m.lights; ++li) {
+            const Float3& lp = s.lights[li].position;
+            const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
+            // The primitives that could meet this brick's rays to the light (node_rays.h), or
+            // -1: through the grid.
+            const int kept_n = direct ? node_ray_prims(g, blo, bhi, ls, kept) : -1;
+            for (int base = 0; base < n; base += L) {
+                const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
+                                   num::load<Real>(zs + base));
+                const num::Mask<Real> valid = ids < Real(S(n - base));
+                const Vec3<Real> to = Vec3<Real>(ls) - x;
                 const Real dist = length(to);
                 const Vec3<Real> dir = to * (num::constant<Real>(1.0) / dist);
-                const Real v = transmittance(g, x, dir, dist, valid);
+                const Real v = kept_n >= 0
+                                   ? node_ray_transmittance(g, kept, kept_n, x, dir, dist, valid)
+                                   : transmittance(g, x, dir, dist, valid);
                 num::store(quantize_visibility(v), qs);
                 for (int k = 0; k < L && base + k < n; ++k)
                     q0[size_t(base + k) * m.lights + li] = uint8_t(qs[k]);

@@ -1,0 +1,91 @@
+// Node rays of a brick toward one light without the grid (light-mesh build, SPEC formula (1)).
+//
+// In a scene of a few primitives the 3D-DDA costs more than the primitives themselves: a node
+// ray crosses a dozen cells to meet the two or three primitives it could hit at all. So
+// light_mesh_compute culls the scene's primitives once per brick and light, keeping those
+// that could meet a segment from a point of the brick's box to the light, and tests each
+// packet of node rays against those alone:
+// - every segment from a point x of the box (centre b, half diagonal delta) to the light L
+//   lies within delta of the segment from b to L (the points at the same fraction t of both
+//   are t |x - b| <= delta apart), so a primitive whose bounding sphere stays farther than its
+//   radius + delta from that segment meets none of them;
+// - a planar primitive (a polygon, or a triangle's plane) that has the whole box and the light
+//   strictly on one side, by a margin far above rounding, is crossed by none of them.
+// The packet then takes every root in (0, dist) of the primitives kept, in their order, which
+// is SPEC formula (1) as the grid walk evaluates it. The product of several factors can round
+// differently in another order; the direct text is therefore used only when at most one of the
+// primitives kept is semitransparent (0 < T < 1): an opaque crossing gives 0 in any order, and
+// a product of one T with itself does not depend on where the walk met each crossing. With
+// more, or with many primitives, the brick's rays take the grid walk as before.
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+#include "geom/grid_data.h"
+#include "kernels/intersect.h"
+
+namespace lmm::detail {
+
+/// Scenes with at most this many primitives cull them per brick and light (the cull is linear
+/// in the primitives; past a few dozen the grid walk is the cheaper filter).
+constexpr uint32_t direct_node_ray_prims = 32;
+
+/// The primitives kept for one brick box [lo, hi] and light L: their indices in `kept` (room
+/// for direct_node_ray_prims) and their count, or -1 when the grid walk must serve (more than
+/// one semitransparent primitive kept).
+template <class S>
+int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi,
+                   const Vec3<S>& L, uint32_t* kept) {
+    const Vec3<S> b = (lo + hi) * S(0.5), half = (hi - lo) * S(0.5);
+    const S delta = length(half);
+    const Vec3<S> seg = L - b;
+    const S seg2 = dot(seg, seg);
+    // Far above the rounding of a plane offset or a distance at the scene's scale.
+    const S margin = S(1e-4) * g.extent;
+    int n = 0, translucent = 0;
+    for (uint32_t id = 0; id < g.prim_count; ++id) {
+        const Prim<S>& p = g.prims[id];
+        Vec3<S> c = (p.lo + p.hi) * S(0.5);
+        S rho = length(p.hi - p.lo) * S(0.5);
+        if (p.kind == prim_sphere) c = p.a, rho = p.b.x;
+        const S t = seg2 > S(0) ? std::fmin(std::fmax(dot(c - b, seg) / seg2, S(0)), S(1)) : S(0);
+        const Vec3<S> off = c - (b + seg * t);
+        const S reach = rho + delta + margin;
+        if (dot(off, off) > reach * reach) continue;
+        if (p.kind == prim_polygon || p.kind == prim_triangle) {
+            const Vec3<S> nv = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
+            const S d = p.kind == prim_polygon ? p.b.x : dot(nv, p.a);
+            const S mid = dot(nv, b) - d;
+            const S spread = std::fabs(nv.x) * half.x + std::fabs(nv.y) * half.y +
+                             std::fabs(nv.z) * half.z;
+            const S sl = dot(nv, L) - d;
+            if ((mid - spread > margin && sl > margin) || (mid + spread < -margin && sl < -margin))
+                continue;
+        }
+        if (p.transmit > S(0) && p.transmit < S(1) && ++translucent > 1) return -1;
+        kept[n++] = id;
+    }
+    return n;
+}
+
+/// Transmittance of node rays (origins x, unit directions d, lengths dist) through the
+/// primitives kept[0 .. n): every root in (0, dist) multiplies by the primitive's T.
+template <class Real, class S>
+Real node_ray_transmittance(const GridData<S>& g, const uint32_t* kept, int n,
+                            const Vec3<Real>& x, const Vec3<Real>& d, const Real& dist,
+                            const num::Mask<Real>& valid) {
+    const Real zero = num::constant<Real>(0.0);
+    Real v = num::constant<Real>(1.0);
+    for (int k = 0; k < n; ++k) {
+        const Prim<S>& p = g.prims[kept[k]];
+        const Roots<Real> r = intersect(p, g.poly2d, x, d);
+        const Real T(p.transmit);
+        const num::Mask<Real> c0 = valid & r.m0 & (r.t0 > zero) & (r.t0 < dist);
+        const num::Mask<Real> c1 = valid & r.m1 & (r.t1 > zero) & (r.t1 < dist);
+        v = num::select(c0, v * T, v);
+        v = num::select(c1, v * T, v);
+    }
+    return v;
+}
+
+}  // namespace lmm::detail
