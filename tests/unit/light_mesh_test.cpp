@@ -62,6 +62,22 @@ TEST(LightMeshQuantize, ErrorIsAtMostHalfAStep) {
     }
 }
 
+// Transmittance of the straight segment x -> light by brute force over every primitive:
+// product of T over all crossings, 0 if opaque (SPEC formula (1)).
+template <class S>
+S brute_transmittance(const detail::GridData<S>& g, const Vec3<S>& x, const Float3& lp) {
+    const Vec3<S> to = Vec3<S>(S(lp.x), S(lp.y), S(lp.z)) - x;
+    const S dist = detail::length(to);
+    const Vec3<S> dir = to * (S(1) / dist);
+    S v = 1;
+    for (uint32_t p = 0; p < g.prim_count; ++p) {
+        const detail::Roots<S> r = detail::intersect(g.prims[p], g.poly2d, x, dir);
+        if (r.m0 && r.t0 > 0 && r.t0 < dist) v *= g.prims[p].transmit;
+        if (r.m1 && r.t1 > 0 && r.t1 < dist) v *= g.prims[p].transmit;
+    }
+    return v;
+}
+
 // One built light mesh of fig1.nff (h = 0.05, kI = 2) on the reference path, shared by the
 // tests below (building it is the expensive part).
 class Fig1Mesh : public ::testing::Test {
@@ -153,32 +169,75 @@ TEST_F(Fig1Mesh, StoredNodesAreWithinRAndFartherThanEps) {
 
 // A node's byte is the quantized transmittance of the straight segment node -> light, found
 // here by brute force over every primitive (product of T over all crossings, 0 if opaque).
+// Every stored node.
 TEST_F(Fig1Mesh, NodeVisibilityIsTheTransmittanceToTheLight) {
     const auto& g = detail::grid_data<double>(st_->grid.grid.data);
     const auto& m = detail::light_mesh_data<double>(st_->mesh.mesh.data);
-    const Float3 lp = st_->scene.lights[0].position;
-    const Vec3<double> light(lp.x, lp.y, lp.z);
-    int dark = 0, lit = 0, partial = 0;
-    for (const Node& n : sample(stored_nodes(m), 2000, 7)) {
-        const Vec3<double> x = m.node(n.i, n.j, n.k);
-        const Vec3<double> to = light - x;
-        const double dist = detail::length(to);
-        const Vec3<double> dir = to * (1.0 / dist);
-        double v = 1;
-        for (uint32_t p = 0; p < g.prim_count; ++p) {
-            const detail::Roots<double> r = detail::intersect(g.prims[p], g.poly2d, x, dir);
-            if (r.m0 && r.t0 > 0 && r.t0 < dist) v *= g.prims[p].transmit;
-            if (r.m1 && r.t1 > 0 && r.t1 < dist) v *= g.prims[p].transmit;
-        }
+    int dark = 0, lit = 0, partial = 0, wrong = 0;
+    for (const Node& n : stored_nodes(m)) {
+        const double v =
+            brute_transmittance(g, m.node(n.i, n.j, n.k), st_->scene.lights[0].position);
         const double want = detail::quantize_visibility<double>(v);
         const int got = m.q[size_t(n.index) * m.lights];
-        EXPECT_EQ(got, int(want)) << "node (" << n.i << "," << n.j << "," << n.k << "), v = " << v;
+        if (got != int(want) && ++wrong <= 5)
+            ADD_FAILURE() << "node (" << n.i << "," << n.j << "," << n.k << "): byte " << got
+                          << ", transmittance " << v;
         dark += got == 0, lit += got == 255, partial += got > 0 && got < 255;
     }
-    // The sample must contain shadow, light and the semitransparent sphere's half shadow.
+    EXPECT_EQ(wrong, 0);
+    // The nodes must include shadow, light and the semitransparent sphere's half shadow.
     EXPECT_GT(dark, 0);
     EXPECT_GT(lit, 0);
     EXPECT_GT(partial, 0);
+}
+
+// The same on the SIMD path (h = 0.15, floats, packets of nodes), for the scene's light and
+// a ring of 4 around it: every stored node's byte is the brute-force transmittance in floats.
+// The segments from the nodes beside the table's faces (outside the grid) to the light cross
+// those faces at the grid entry, which the grid walk once lost.
+TEST(Fig1SimdMesh, NodeVisibilityIsTheTransmittanceToTheLight) {
+    nff::NffScene nff;
+    ASSERT_TRUE(test::load_scene("fig1.nff", &nff));
+    SceneDesc scene = nff.desc();
+    std::vector<PointLight> lights(scene.lights, scene.lights + 1);
+    for (int i = 0; i < 4; ++i) {
+        PointLight l = lights[0];
+        const double a = 2 * 3.14159265358979 * i / 4;
+        l.position = {float(l.position.x + 3 * std::cos(a)), l.position.y,
+                      float(l.position.z + 3 * std::sin(a))};
+        lights.push_back(l);
+    }
+    scene.lights = lights.data(), scene.light_count = uint32_t(lights.size());
+    test::BuiltGrid grid;
+    ASSERT_TRUE(test::build_grid(scene, Precision::f32, &grid));
+    test::BuiltMesh mesh;
+    ASSERT_TRUE(test::build_mesh(scene, grid.grid, 0.15f, 2.0f, Path::simd, &mesh));
+    const auto& g = detail::grid_data<float>(grid.grid.data);
+    const auto& m = detail::light_mesh_data<float>(mesh.mesh.data);
+    int wrong = 0, nodes = 0, dark = 0;
+    for (uint32_t ub = 0; ub < m.bricks; ++ub) {
+        int32_t bc[3];
+        m.brick_xyz(ub, &bc[0], &bc[1], &bc[2]);
+        uint32_t at = m.node_first[ub];
+        for (int nb = 0; nb < 64; ++nb) {
+            if (!((m.node_mask[ub] >> nb) & 1)) continue;
+            const Vec3<float> x =
+                m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3), 4 * bc[2] + (nb >> 4));
+            for (uint32_t li = 0; li < scene.light_count; ++li) {
+                const float v = brute_transmittance(g, x, scene.lights[li].position);
+                const int want = int(detail::quantize_visibility<float>(v));
+                const int got = m.q[size_t(at) * m.lights + li];
+                if (got != want && ++wrong <= 5)
+                    ADD_FAILURE() << "node (" << x.x << ", " << x.y << ", " << x.z << "), light "
+                                  << li << ": byte " << got << ", transmittance " << v;
+                dark += got == 0;
+            }
+            ++at, ++nodes;
+        }
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(uint64_t(nodes), mesh.mesh.stored_nodes);
+    EXPECT_GT(dark, nodes / 10);
 }
 
 class LightMeshApi : public ::testing::Test {
@@ -380,8 +439,8 @@ void expect_direct_node_rays_match_the_grid(const char* file, float h,
         int n = 0;
         for (int nb = 0; nb < 64; ++nb)
             if ((m.node_mask[ub] >> nb) & 1) {
-                const Vec3<S> x =
-                    m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3), 4 * bc[2] + (nb >> 4));
+                const Vec3<S> x = m.node(4 * bc[0] + (nb & 3), 4 * bc[1] + ((nb >> 2) & 3),
+                                         4 * bc[2] + (nb >> 4));
                 xs[n] = x.x, ys[n] = x.y, zs[n] = x.z, ++n;
             }
         for (uint32_t li = 0; li < scene.light_count; ++li) {

@@ -34,8 +34,8 @@ constexpr uint32_t direct_node_ray_prims = 32;
 /// for direct_node_ray_prims) and their count, or -1 when the grid walk must serve (more than
 /// one semitransparent primitive kept).
 template <class S>
-int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi,
-                   const Vec3<S>& L, uint32_t* kept) {
+int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi, const Vec3<S>& L,
+                   uint32_t* kept) {
     const Vec3<S> b = (lo + hi) * S(0.5), half = (hi - lo) * S(0.5);
     const S delta = length(half);
     const Vec3<S> seg = L - b;
@@ -56,8 +56,8 @@ int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi,
             const Vec3<S> nv = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
             const S d = p.kind == prim_polygon ? p.b.x : dot(nv, p.a);
             const S mid = dot(nv, b) - d;
-            const S spread = std::fabs(nv.x) * half.x + std::fabs(nv.y) * half.y +
-                             std::fabs(nv.z) * half.z;
+            const S spread =
+                std::fabs(nv.x) * half.x + std::fabs(nv.y) * half.y + std::fabs(nv.z) * half.z;
             const S sl = dot(nv, L) - d;
             if ((mid - spread > margin && sl > margin) || (mid + spread < -margin && sl < -margin))
                 continue;
@@ -71,9 +71,8 @@ int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi,
 /// Transmittance of node rays (origins x, unit directions d, lengths dist) through the
 /// primitives kept[0 .. n): every root in (0, dist) multiplies by the primitive's T.
 template <class Real, class S>
-Real node_ray_transmittance(const GridData<S>& g, const uint32_t* kept, int n,
-                            const Vec3<Real>& x, const Vec3<Real>& d, const Real& dist,
-                            const num::Mask<Real>& valid) {
+Real node_ray_transmittance(const GridData<S>& g, const uint32_t* kept, int n, const Vec3<Real>& x,
+                            const Vec3<Real>& d, const Real& dist, const num::Mask<Real>& valid) {
     const Real zero = num::constant<Real>(0.0);
     Real v = num::constant<Real>(1.0);
     for (int k = 0; k < n; ++k) {
