@@ -429,6 +429,7 @@ void expect_direct_node_rays_match_the_grid(const char* file, float h,
     const auto& m = detail::light_mesh_data<S>(mesh.mesh.data);
     ASSERT_LE(g.prim_count, detail::direct_node_ray_prims);
     uint64_t direct = 0, walked = 0, kept_sum = 0, rays = 0, mismatches = 0, shadowed = 0;
+    const detail::NodeRayCull<S> cull(g);
     uint32_t kept[detail::direct_node_ray_prims];
     for (uint32_t ub = 0; ub < m.bricks; ++ub) {
         int32_t bc[3];
@@ -446,7 +447,7 @@ void expect_direct_node_rays_match_the_grid(const char* file, float h,
         for (uint32_t li = 0; li < scene.light_count; ++li) {
             const Float3& lp = scene.lights[li].position;
             const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
-            const int kn = detail::node_ray_prims(g, lo, hi, ls, kept);
+            const int kn = cull.keep(lo, hi, ls, kept);
             if (kn < 0) {
                 ++walked;
                 continue;

@@ -51,7 +51,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L], qs[L];
     const Real ids = lane_ids<Real>();
-    const bool direct = g.prim_count <= direct_node_ray_prims;
+    const NodeRayCull<S> cull(g);
     uint32_t kept[direct_node_ray_prims];
     int32_t bc[3];
     if (b0 < b1) m.brick_xyz(b0, &bc[0], &bc[1], &bc[2]);
@@ -75,7 +75,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
             const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
             // The primitives that could meet this brick's rays to the light (node_rays.h), or
             // -1: through the grid.
-            const int kept_n = direct ? node_ray_prims(g, blo, bhi, ls, kept) : -1;
+            const int kept_n = cull.keep(blo, bhi, ls, kept);
             for (int base = 0; base < n; base += L) {
                 const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
                                    num::load<Real>(zs + base));

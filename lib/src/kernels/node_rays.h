@@ -30,43 +30,67 @@ namespace lmm::detail {
 /// in the primitives; past a few dozen the grid walk is the cheaper filter).
 constexpr uint32_t direct_node_ray_prims = 32;
 
-/// The primitives kept for one brick box [lo, hi] and light L: their indices in `kept` (room
-/// for direct_node_ray_prims) and their count, or -1 when the grid walk must serve (more than
-/// one semitransparent primitive kept).
+/// The cull's view of the scene's primitives, formed once per light-mesh compute: bounding
+/// spheres, and planes of the planar ones.
 template <class S>
-int node_ray_prims(const GridData<S>& g, const Vec3<S>& lo, const Vec3<S>& hi, const Vec3<S>& L,
-                   uint32_t* kept) {
-    const Vec3<S> b = (lo + hi) * S(0.5), half = (hi - lo) * S(0.5);
-    const S delta = length(half);
-    const Vec3<S> seg = L - b;
-    const S seg2 = dot(seg, seg);
-    // Far above the rounding of a plane offset or a distance at the scene's scale.
-    const S margin = S(1e-4) * g.extent;
-    int n = 0, translucent = 0;
-    for (uint32_t id = 0; id < g.prim_count; ++id) {
-        const Prim<S>& p = g.prims[id];
-        Vec3<S> c = (p.lo + p.hi) * S(0.5);
-        S rho = length(p.hi - p.lo) * S(0.5);
-        if (p.kind == prim_sphere) c = p.a, rho = p.b.x;
-        const S t = seg2 > S(0) ? std::fmin(std::fmax(dot(c - b, seg) / seg2, S(0)), S(1)) : S(0);
-        const Vec3<S> off = c - (b + seg * t);
-        const S reach = rho + delta + margin;
-        if (dot(off, off) > reach * reach) continue;
-        if (p.kind == prim_polygon || p.kind == prim_triangle) {
-            const Vec3<S> nv = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
-            const S d = p.kind == prim_polygon ? p.b.x : dot(nv, p.a);
-            const S mid = dot(nv, b) - d;
-            const S spread =
-                std::fabs(nv.x) * half.x + std::fabs(nv.y) * half.y + std::fabs(nv.z) * half.z;
-            const S sl = dot(nv, L) - d;
-            if ((mid - spread > margin && sl > margin) || (mid + spread < -margin && sl < -margin))
-                continue;
+struct NodeRayCull {
+    struct Bound {
+        Vec3<S> c, n;  // bounding sphere centre; unit normal of a planar primitive
+        S rho, d;      // bounding sphere radius; plane offset (n.x = d on the plane)
+        bool planar, translucent;
+    };
+    Bound bound[direct_node_ray_prims];
+    uint32_t count = 0;  // primitives; 0 when there are too many for the cull
+    S margin;            // far above the rounding of a plane offset or a distance
+
+    explicit NodeRayCull(const GridData<S>& g) : margin(S(1e-4) * g.extent) {
+        if (g.prim_count > direct_node_ray_prims) return;
+        count = g.prim_count;
+        for (uint32_t id = 0; id < count; ++id) {
+            const Prim<S>& p = g.prims[id];
+            Bound& b = bound[id];
+            b.c = p.kind == prim_sphere ? p.a : (p.lo + p.hi) * S(0.5);
+            b.rho = p.kind == prim_sphere ? p.b.x : length(p.hi - p.lo) * S(0.5);
+            b.planar = p.kind == prim_polygon || p.kind == prim_triangle;
+            b.n = p.kind == prim_polygon    ? p.a
+                  : p.kind == prim_triangle ? normalize(cross(p.b, p.c))
+                                            : Vec3<S>(S(0), S(0), S(0));
+            b.d = p.kind == prim_polygon ? p.b.x : dot(b.n, p.a);
+            b.translucent = p.transmit > S(0) && p.transmit < S(1);
         }
-        if (p.transmit > S(0) && p.transmit < S(1) && ++translucent > 1) return -1;
-        kept[n++] = id;
     }
-    return n;
-}
+
+    /// The primitives kept for one brick box [lo, hi] and light L: their indices in `kept`
+    /// (room for direct_node_ray_prims) and their count, or -1 when the grid walk must serve
+    /// (too many primitives, or more than one semitransparent one kept).
+    int keep(const Vec3<S>& lo, const Vec3<S>& hi, const Vec3<S>& L, uint32_t* kept) const {
+        if (count == 0) return -1;
+        const Vec3<S> b = (lo + hi) * S(0.5), half = (hi - lo) * S(0.5);
+        const S delta = length(half);
+        const Vec3<S> seg = L - b;
+        const S seg2 = dot(seg, seg), inv_seg2 = seg2 > S(0) ? S(1) / seg2 : S(0);
+        int n = 0, translucent = 0;
+        for (uint32_t id = 0; id < count; ++id) {
+            const Bound& p = bound[id];
+            // The nearest point to the centre on the segment b -> L.
+            const S t = std::min(std::max(dot(p.c - b, seg) * inv_seg2, S(0)), S(1));
+            const Vec3<S> off = p.c - (b + seg * t);
+            const S reach = p.rho + delta + margin;
+            if (dot(off, off) > reach * reach) continue;
+            if (p.planar) {
+                const S mid = dot(p.n, b) - p.d, sl = dot(p.n, L) - p.d;
+                const S spread = std::fabs(p.n.x) * half.x + std::fabs(p.n.y) * half.y +
+                                 std::fabs(p.n.z) * half.z;
+                if ((mid - spread > margin && sl > margin) ||
+                    (mid + spread < -margin && sl < -margin))
+                    continue;
+            }
+            if (p.translucent && ++translucent > 1) return -1;
+            kept[n++] = id;
+        }
+        return n;
+    }
+};
 
 /// Transmittance of node rays (origins x, unit directions d, lengths dist) through the
 /// primitives kept[0 .. n): every root in (0, dist) multiplies by the primitive's T.
