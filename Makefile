@@ -51,9 +51,10 @@ FIGURES   ?= out/figures
 BENCH_OUT ?= out/bench
 BENCH_ARGS ?=
 
-.PHONY: all lib setup demo test bench figures clean
+.PHONY: all lib benches setup demo test bench figures clean
 all: $(LIBLMM) $(DEMO) $(TESTS) $(BENCHES)
 lib: $(LIBLMM)
+benches: $(BENCHES)
 
 setup:
 	@bash $(SETUP)
@@ -68,7 +69,8 @@ test: setup
 
 bench: setup
 	@bash $(SETUP) bench
-	@$(MAKE) --no-print-directory $(BENCHES) $(DEMO)
+	@# A new make reads the Makefile again, so lmm-peers is built once Embree is installed.
+	@$(MAKE) --no-print-directory benches $(DEMO)
 	@bash tests/bench/run_bench.sh $(BUILD) $(BENCH_OUT) $(BENCH_ARGS)
 
 $(BUILD)/lib/%.o: lib/%.cpp
