@@ -951,9 +951,12 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                 ok = ok & (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) & (gj <= hi_j) &
                      (gk >= lo_k) & (gk <= hi_k);
             }
-            if (num::none(ok)) return;
+            // Without segment tests a node no lane passes adds zeros (exact) rather than
+            // leaving early: a third of the nodes fail, unpredictably, and the branch cost
+            // more than the adds (frame -3 % with 4 lights, -1 % with 1).
             num::Mask<Real> seen = ok;
             if (near.count != 0) {
+                if (num::none(ok)) return;
                 // Step 3, as lmm_visibility's packets test it, for the lanes' segments to x.
                 cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
                 seen = ok & !segments_blocked(g, near, ov, x);
