@@ -951,16 +951,15 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                 ok = ok & (gi >= lo_i) & (gi <= hi_i) & (gj >= lo_j) & (gj <= hi_j) &
                      (gk >= lo_k) & (gk <= hi_k);
             }
-            // Without segment tests a node no lane passes adds zeros (exact) rather than
-            // leaving early: a third of the nodes fail, unpredictably, and the branch cost
-            // more than the adds (frame -3 % with 4 lights, -1 % with 1).
+            // A node that no lane sees adds zeros (exact) rather than leaving early: a third of
+            // the nodes fail, unpredictably, and the branch cost more than the adds (frame
+            // -3.7 % with 4 lights, -2 % with 1). Only the segment tests are worth skipping.
             num::Mask<Real> seen = ok;
             if (near.count != 0) {
                 if (num::none(ok)) return;
                 // Step 3, as lmm_visibility's packets test it, for the lanes' segments to x.
                 cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
                 seen = ok & !segments_blocked(g, near, ov, x);
-                if (num::none(seen)) return;
             }
             m = m + num::select(seen, one, zero);
             auto add = [&](uint32_t li) __attribute__((always_inline)) {
