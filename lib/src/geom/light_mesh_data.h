@@ -1,5 +1,8 @@
 // The light mesh's layout in memory, and node lookup (see lmm/light_mesh.h for the design).
 #pragma once
+#include <cstdint>
+#include <cstring>
+
 #include "geom/vec3.h"
 #include "num/atomic.h"
 
@@ -132,5 +135,25 @@ template <class S>
 inline constexpr ByteValue<S> byte_value_table{};
 template <class S>
 inline S byte_value(uint8_t q) { return byte_value_table<S>.v[q]; }
+
+/// Whether the bytes of two nodes are equal: 8 and 4 lights at a time as words (no library
+/// call, few branches; the fixed-size copies compile to single loads).
+inline bool same_bytes(const uint8_t* a, const uint8_t* b, uint32_t lights) {
+    uint32_t i = 0;
+    for (; i + 8 <= lights; i += 8) {
+        uint64_t x, y;
+        std::memcpy(&x, a + i, 8), std::memcpy(&y, b + i, 8);
+        if (x != y) return false;
+    }
+    if (i + 4 <= lights) {
+        uint32_t x, y;
+        std::memcpy(&x, a + i, 4), std::memcpy(&y, b + i, 4);
+        if (x != y) return false;
+        i += 4;
+    }
+    for (; i < lights; ++i)
+        if (a[i] != b[i]) return false;
+    return true;
+}
 
 }  // namespace lmm::detail

@@ -120,7 +120,7 @@ void brick_summary(LightMeshData<S>& m, uint32_t ub, int n) {
     const size_t L = m.lights;
     const uint8_t* q = m.q + size_t(m.node_first[ub]) * L;
     auto same = [&](int a, int b) {
-        return L == 1 ? q[a] == q[b] : std::memcmp(q + size_t(a) * L, q + size_t(b) * L, L) == 0;
+        return same_bytes(q + size_t(a) * L, q + size_t(b) * L, uint32_t(L));
     };
     int first_b = -1;
     bool b_uniform = true;
@@ -293,12 +293,7 @@ struct CommonBytes {
         return holds(q);
     }
     /// Whether some bytes were taken and q equals them: taking q again changes nothing.
-    bool holds(const uint8_t* q) const {
-        if (!ref || q[0] != ref[0]) return false;  // the first light tells most apart
-        for (uint32_t li = 1; li < lights; ++li)
-            if (q[li] != ref[li]) return false;
-        return true;
-    }
+    bool holds(const uint8_t* q) const { return ref && same_bytes(q, ref, lights); }
 };
 
 /// Whether used brick ub is one class (all its stored nodes have its first node's bytes) and

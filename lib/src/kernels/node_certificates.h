@@ -108,13 +108,6 @@ struct SurfaceSide {
     }
 };
 
-/// Whether the bytes of two nodes are equal (a handful of lights: no library call).
-inline bool same_bytes(const uint8_t* a, const uint8_t* b, uint32_t lights) {
-    for (uint32_t li = 0; li < lights; ++li)
-        if (a[li] != b[li]) return false;
-    return true;
-}
-
 /// Side tolerance: far above the float rounding of points on a surface and of node positions,
 /// far below eps (no stored node lies that close to a surface).
 template <class S>
