@@ -69,6 +69,8 @@ struct NodeRayCull {
         const S delta = length(half);
         const Vec3<S> seg = L - b;
         const S seg2 = dot(seg, seg), inv_seg2 = seg2 > S(0) ? S(1) / seg2 : S(0);
+        // Branch-free: which primitives pass varies from brick to brick, and the branches
+        // mispredicted.
         int n = 0, translucent = 0;
         for (uint32_t id = 0; id < count; ++id) {
             const Bound& p = bound[id];
@@ -76,18 +78,20 @@ struct NodeRayCull {
             const S t = std::min(std::max(dot(p.c - b, seg) * inv_seg2, S(0)), S(1));
             const Vec3<S> off = p.c - (b + seg * t);
             const S reach = p.rho + delta + margin;
-            if (dot(off, off) > reach * reach) continue;
+            bool keep = dot(off, off) <= reach * reach;
             if (p.planar) {
                 const S mid = dot(p.n, b) - p.d, sl = dot(p.n, L) - p.d;
                 const S spread = std::fabs(p.n.x) * half.x + std::fabs(p.n.y) * half.y +
                                  std::fabs(p.n.z) * half.z;
-                if ((mid - spread > margin && sl > margin) ||
-                    (mid + spread < -margin && sl < -margin))
-                    continue;
+                const bool above = (mid - spread > margin) & (sl > margin);
+                const bool below = (mid + spread < -margin) & (sl < -margin);
+                keep = keep & !(above | below);
             }
-            if (p.translucent && ++translucent > 1) return -1;
-            kept[n++] = id;
+            kept[n] = id;
+            n += keep;
+            translucent += keep & p.translucent;
         }
+        if (translucent > 1) return -1;
         return n;
     }
 };
