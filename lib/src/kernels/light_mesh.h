@@ -923,7 +923,7 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
     int32_t lo[3], hi[3];
     candidate_box(lm, plo, phi, lo, hi);
     const GroupReach<Real, S> reach(lm, plo, phi, plane_n, dmin);
-    alignas(64) S nx[L], ny[L], nz[L];
+    alignas(64) S nx[64], ny[64], nz[64];  // the brick's node positions, by slot
     alignas(64) S ms[L];
     uint32_t settled = 0;
     with_light_count(lm.lights, [&](auto fixed) {
@@ -972,23 +972,26 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             if (!cand) return true;
             const uint64_t stored = lm.node_mask[ub];
             const uint8_t* q0 = lm.q + size_t(lm.node_first[ub]) * nl;
-            brick_pass_bits<Real>(
+            const uint64_t pass = brick_pass_bits<Real>(
                 lm, bi, bj, bk, cand,
                 [&](const Vec3<Real>& x) {
                     // From inside its convex solid, P's own primitive blocks the nodes outside
                     // it (OwnMode).
                     return inside_of ? reach(x) & inside_solid(*inside_of, x) : reach(x);
                 },
-                [&](const Vec3<Real>& x, int base, uint32_t pass) __attribute__((always_inline)) {
-                    num::store(x.x, nx), num::store(x.y, ny), num::store(x.z, nz);
-                    for (; pass; pass &= pass - 1) {
-                        const int lane = __builtin_ctz(pass), nb = base + lane;
-                        const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
-                        node(Vec3<Real>(Real(nx[lane]), Real(ny[lane]), Real(nz[lane])),
-                             4 * bi + (nb & 3), 4 * bj + ((nb >> 2) & 3), 4 * bk + (nb >> 4),
-                             q0 + size_t(__builtin_popcountll(below)) * nl);
-                    }
+                [&](const Vec3<Real>& x, int base, uint32_t) __attribute__((always_inline)) {
+                    num::store(x.x, nx + base), num::store(x.y, ny + base);
+                    num::store(x.z, nz + base);
                 });
+            // One loop over the brick's passing nodes, not one per packet: each loop's exit
+            // mispredicts.
+            for (uint64_t b = pass; b; b &= b - 1) {
+                const int nb = __builtin_ctzll(b);
+                const uint64_t below = stored & ((uint64_t(1) << nb) - 1);
+                node(Vec3<Real>(Real(nx[nb]), Real(ny[nb]), Real(nz[nb])), 4 * bi + (nb & 3),
+                     4 * bj + ((nb >> 2) & 3), 4 * bk + (nb >> 4),
+                     q0 + size_t(__builtin_popcountll(below)) * nl);
+            }
             return true;
         });
         num::store(m, ms);
