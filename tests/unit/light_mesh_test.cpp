@@ -447,7 +447,7 @@ void expect_direct_node_rays_match_the_grid(const char* file, float h,
         for (uint32_t li = 0; li < scene.light_count; ++li) {
             const Float3& lp = scene.lights[li].position;
             const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
-            const int kn = cull.keep(lo, hi, ls, kept);
+            const int kn = cull.template keep<Real>(lo, hi, ls, kept);
             if (kn < 0) {
                 ++walked;
                 continue;

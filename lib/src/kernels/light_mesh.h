@@ -75,7 +75,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
             const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
             // The primitives that could meet this brick's rays to the light (node_rays.h), or
             // -1: through the grid.
-            const int kept_n = cull.keep(blo, bhi, ls, kept);
+            const int kept_n = cull.template keep<Real>(blo, bhi, ls, kept);
             for (int base = 0; base < n; base += L) {
                 const Vec3<Real> x(num::load<Real>(xs + base), num::load<Real>(ys + base),
                                    num::load<Real>(zs + base));

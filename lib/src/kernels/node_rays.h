@@ -31,67 +31,75 @@ namespace lmm::detail {
 constexpr uint32_t direct_node_ray_prims = 32;
 
 /// The cull's view of the scene's primitives, formed once per light-mesh compute: bounding
-/// spheres, and planes of the planar ones.
+/// spheres, and planes of the planar ones, as arrays that packets of primitives load.
 template <class S>
 struct NodeRayCull {
-    struct Bound {
-        Vec3<S> c, n;  // bounding sphere centre; unit normal of a planar primitive
-        S rho, d;      // bounding sphere radius; plane offset (n.x = d on the plane)
-        bool planar, translucent;
-    };
-    Bound bound[direct_node_ray_prims];
-    uint32_t count = 0;  // primitives; 0 when there are too many for the cull
-    S margin;            // far above the rounding of a plane offset or a distance
+    static constexpr int room = direct_node_ray_prims + 16;  // padded to any packet width
+    alignas(64) S cx[room], cy[room], cz[room], rho[room];  // bounding spheres
+    alignas(64) S nx[room], ny[room], nz[room], d[room];    // planes (n.x = d), planar only
+    alignas(64) S planar[room];                             // 1 for a planar primitive, else 0
+    uint32_t translucent = 0;  // bit per primitive with 0 < T < 1
+    uint32_t count = 0;        // primitives; 0 when there are too many for the cull
+    S margin;                  // far above the rounding of a plane offset or a distance
 
     explicit NodeRayCull(const GridData<S>& g) : margin(S(1e-4) * g.extent) {
+        for (int id = 0; id < room; ++id)
+            cx[id] = cy[id] = cz[id] = rho[id] = nx[id] = ny[id] = nz[id] = d[id] = planar[id] =
+                S(0);
         if (g.prim_count > direct_node_ray_prims) return;
         count = g.prim_count;
         for (uint32_t id = 0; id < count; ++id) {
             const Prim<S>& p = g.prims[id];
-            Bound& b = bound[id];
-            b.c = p.kind == prim_sphere ? p.a : (p.lo + p.hi) * S(0.5);
-            b.rho = p.kind == prim_sphere ? p.b.x : length(p.hi - p.lo) * S(0.5);
-            b.planar = p.kind == prim_polygon || p.kind == prim_triangle;
-            b.n = p.kind == prim_polygon    ? p.a
-                  : p.kind == prim_triangle ? normalize(cross(p.b, p.c))
-                                            : Vec3<S>(S(0), S(0), S(0));
-            b.d = p.kind == prim_polygon ? p.b.x : dot(b.n, p.a);
-            b.translucent = p.transmit > S(0) && p.transmit < S(1);
+            const Vec3<S> c = p.kind == prim_sphere ? p.a : (p.lo + p.hi) * S(0.5);
+            const Vec3<S> n = p.kind == prim_polygon    ? p.a
+                              : p.kind == prim_triangle ? normalize(cross(p.b, p.c))
+                                                        : Vec3<S>(S(0), S(0), S(0));
+            cx[id] = c.x, cy[id] = c.y, cz[id] = c.z;
+            rho[id] = p.kind == prim_sphere ? p.b.x : length(p.hi - p.lo) * S(0.5);
+            nx[id] = n.x, ny[id] = n.y, nz[id] = n.z;
+            d[id] = p.kind == prim_polygon ? p.b.x : dot(n, p.a);
+            planar[id] = p.kind == prim_polygon || p.kind == prim_triangle ? S(1) : S(0);
+            if (p.transmit > S(0) && p.transmit < S(1)) translucent |= 1u << id;
         }
     }
 
     /// The primitives kept for one brick box [lo, hi] and light L: their indices in `kept`
     /// (room for direct_node_ray_prims) and their count, or -1 when the grid walk must serve
-    /// (too many primitives, or more than one semitransparent one kept).
+    /// (too many primitives, or more than one semitransparent one kept). A packet of
+    /// primitives at a time, without branches on which pass (those mispredicted).
+    template <class Real>
     int keep(const Vec3<S>& lo, const Vec3<S>& hi, const Vec3<S>& L, uint32_t* kept) const {
+        constexpr int W = num::lanes<Real>;
         if (count == 0) return -1;
-        const Vec3<S> b = (lo + hi) * S(0.5), half = (hi - lo) * S(0.5);
-        const S delta = length(half);
-        const Vec3<S> seg = L - b;
-        const S seg2 = dot(seg, seg), inv_seg2 = seg2 > S(0) ? S(1) / seg2 : S(0);
-        // Branch-free: which primitives pass varies from brick to brick, and the branches
-        // mispredicted.
-        int n = 0, translucent = 0;
-        for (uint32_t id = 0; id < count; ++id) {
-            const Bound& p = bound[id];
+        const Vec3<S> bs = (lo + hi) * S(0.5), hs = (hi - lo) * S(0.5), segs = L - bs;
+        const S seg2 = dot(segs, segs), inv_seg2s = seg2 > S(0) ? S(1) / seg2 : S(0);
+        const Vec3<Real> b(bs), half(hs), seg(segs), Lv(L);
+        const Real inv_seg2(inv_seg2s), slack(length(hs) + margin), mg(margin);
+        const Real zero = num::constant<Real>(0.0), one = num::constant<Real>(1.0);
+        uint32_t keep_bits = 0;
+        for (uint32_t base = 0; base < count; base += uint32_t(W)) {
+            const Vec3<Real> c(num::load<Real>(cx + base), num::load<Real>(cy + base),
+                               num::load<Real>(cz + base));
+            const Vec3<Real> n(num::load<Real>(nx + base), num::load<Real>(ny + base),
+                               num::load<Real>(nz + base));
+            const Real dd = num::load<Real>(d + base);
             // The nearest point to the centre on the segment b -> L.
-            const S t = std::min(std::max(dot(p.c - b, seg) * inv_seg2, S(0)), S(1));
-            const Vec3<S> off = p.c - (b + seg * t);
-            const S reach = p.rho + delta + margin;
-            bool keep = dot(off, off) <= reach * reach;
-            if (p.planar) {
-                const S mid = dot(p.n, b) - p.d, sl = dot(p.n, L) - p.d;
-                const S spread = std::fabs(p.n.x) * half.x + std::fabs(p.n.y) * half.y +
-                                 std::fabs(p.n.z) * half.z;
-                const bool above = (mid - spread > margin) & (sl > margin);
-                const bool below = (mid + spread < -margin) & (sl < -margin);
-                keep = keep & !(above | below);
-            }
-            kept[n] = id;
-            n += keep;
-            translucent += keep & p.translucent;
+            const Real t = num::min(num::max(dot(c - b, seg) * inv_seg2, zero), one);
+            const Vec3<Real> off = c - (b + seg * t);
+            const Real reach = num::load<Real>(rho + base) + slack;
+            const Real mid = dot(n, b) - dd, sl = dot(n, Lv) - dd;
+            const Real spread = num::abs(n.x) * half.x + num::abs(n.y) * half.y +
+                                num::abs(n.z) * half.z;
+            const num::Mask<Real> one_side = ((mid - spread > mg) & (sl > mg)) |
+                                             ((mid + spread < -mg) & (sl < -mg));
+            const num::Mask<Real> keep = (dot(off, off) <= reach * reach) &
+                                         !(one_side & (num::load<Real>(planar + base) > zero));
+            keep_bits |= num::bits(keep) << base;
         }
-        if (translucent > 1) return -1;
+        if (count < 32) keep_bits &= (1u << count) - 1;
+        if (__builtin_popcount(keep_bits & translucent) > 1) return -1;
+        int n = 0;
+        for (uint32_t b = keep_bits; b; b &= b - 1) kept[n++] = uint32_t(__builtin_ctz(b));
         return n;
     }
 };
