@@ -50,6 +50,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                                uint32_t b0, uint32_t b1) {
     constexpr int L = num::lanes<Real>;
     alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L], qs[L];
+    uint8_t qb[64 + L];  // one light's bytes of a brick's nodes
     const Real ids = lane_ids<Real>();
     const NodeRayCull<S> cull(g);
     uint32_t kept[direct_node_ray_prims];
@@ -87,8 +88,14 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                                    ? node_ray_transmittance(g, kept, kept_n, x, dir, dist, valid)
                                    : transmittance(g, x, dir, dist, valid);
                 num::store(quantize_visibility(v), qs);
-                for (int k = 0; k < L && base + k < n; ++k)
-                    q0[size_t(base + k) * m.lights + li] = uint8_t(qs[k]);
+                for (int k = 0; k < L; ++k) qb[base + k] = uint8_t(qs[k]);
+            }
+            // Into the node payloads after the packets: a loop of fixed length per packet and
+            // one of n per light (their exits mispredicted once per packet).
+            if (m.lights == 1) {
+                std::memcpy(q0, qb, size_t(n));
+            } else {
+                for (int c = 0; c < n; ++c) q0[size_t(c) * m.lights + li] = qb[c];
             }
         }
         brick_summary(m, ub, n);
