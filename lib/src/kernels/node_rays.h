@@ -31,7 +31,8 @@ namespace lmm::detail {
 constexpr uint32_t direct_node_ray_prims = 32;
 
 /// The cull's view of the scene's primitives, formed once per light-mesh compute: bounding
-/// spheres, and planes of the planar ones, as arrays that packets of primitives load.
+/// spheres, and planes of the planar ones, as arrays that packets of primitives load. It lives
+/// on the compute's stack: 9 arrays of 48 numbers (1.7 KB in floats, 3.5 KB in doubles).
 template <class S>
 struct NodeRayCull {
     static constexpr int room = direct_node_ray_prims + 16;  // padded to any packet width
