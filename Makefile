@@ -18,7 +18,9 @@ SETUP     ?= scripts/setup-debian.sh
 
 STD       := -std=c++17
 LIB_WARN  := -Wall -Wextra -Wconversion -Wdouble-promotion -Werror -Wno-error=uninitialized -Wno-maybe-uninitialized
-LIB_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) $(LIB_WARN) -fno-exceptions -fno-rtti \
+# The library never reads errno: -fno-math-errno lets sqrt and friends inline without a
+# call for the error case.
+LIB_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) $(LIB_WARN) -fno-exceptions -fno-rtti -fno-math-errno \
              -Ilib/include -Ilib/src -Iports/$(PORT)
 HOST_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) -Wall -Wextra -Ilib/include -Idemo
 
