@@ -12,7 +12,7 @@ AR        ?= ar
 PORT      ?= x86
 # Host builds use the widest SIMD this CPU has; set ARCHFLAGS=-march=x86-64-v2 for a portable one.
 ARCHFLAGS ?= -march=native
-CXXFLAGS  ?= -O2 -g
+CXXFLAGS  ?= -O3 -g
 BUILD     ?= build-make
 SETUP     ?= scripts/setup-debian.sh
 
