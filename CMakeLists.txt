@@ -49,7 +49,7 @@ target_include_directories(lmm
 target_compile_options(lmm PRIVATE
     -Wall -Wextra -Wconversion -Wdouble-promotion -Werror
     -Wno-error=uninitialized -Wno-maybe-uninitialized
-    -fno-exceptions -fno-rtti -fno-math-errno)
+    -fno-exceptions -fno-rtti -fno-math-errno -fno-trapping-math)
 
 # Host tools: NFF reader, image I/O, render jobs.
 find_package(PNG REQUIRED)

@@ -18,9 +18,12 @@ SETUP     ?= scripts/setup-debian.sh
 
 STD       := -std=c++17
 LIB_WARN  := -Wall -Wextra -Wconversion -Wdouble-promotion -Werror -Wno-error=uninitialized -Wno-maybe-uninitialized
-# The library never reads errno: -fno-math-errno lets sqrt and friends inline without a
-# call for the error case.
+# The library never reads errno (-fno-math-errno: sqrt and friends inline without a call for
+# the error case) and runs with floating-point traps off, as its packets already need (their
+# idle lanes compute too; -fno-trapping-math: GCC may then turn branches on numbers into
+# selects). Neither changes a result.
 LIB_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) $(LIB_WARN) -fno-exceptions -fno-rtti -fno-math-errno \
+             -fno-trapping-math \
              -Ilib/include -Ilib/src -Iports/$(PORT)
 HOST_FLAGS := $(STD) $(CXXFLAGS) $(ARCHFLAGS) -Wall -Wextra -Ilib/include -Idemo
 
