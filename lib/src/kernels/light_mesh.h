@@ -49,7 +49,7 @@ template <class Real, class S = num::Scalar<Real>>
 void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMeshData<S>& m,
                                uint32_t b0, uint32_t b1) {
     constexpr int L = num::lanes<Real>;
-    alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L], qs[L];
+    alignas(64) S xs[64 + L], ys[64 + L], zs[64 + L];
     uint8_t qb[64 + L];  // one light's bytes of a brick's nodes
     const Real ids = lane_ids<Real>();
     const NodeRayCull<S> cull(g);
@@ -87,8 +87,7 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
                 const Real v = kept_n >= 0
                                    ? node_ray_transmittance(g, kept, kept_n, x, dir, dist, valid)
                                    : transmittance(g, x, dir, dist, valid);
-                num::store(quantize_visibility(v), qs);
-                for (int k = 0; k < L; ++k) qb[base + k] = uint8_t(qs[k]);
+                num::store_bytes(quantize_visibility(v), qb + base);
             }
             // Into the node payloads after the packets: a loop of fixed length per packet and
             // one of n per light (their exits mispredicted once per packet).

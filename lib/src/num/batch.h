@@ -3,6 +3,7 @@
 #pragma once
 #include <xsimd/xsimd.hpp>
 
+#include <cstdint>
 #include <type_traits>
 #if defined(__SSE__)
 #include <immintrin.h>
@@ -153,6 +154,23 @@ inline float lane(const xsimd::batch<float, A>& x, int i) {
 template <class A>
 inline void store(const xsimd::batch<float, A>& x, float* out) {
     x.store_unaligned(out);
+}
+
+/// Stores whole numbers in [0, 255] as bytes, lane k to out[k]: converted and narrowed in
+/// the registers on AVX-512, elsewhere through 32-bit integers.
+template <class A>
+inline void store_bytes(const xsimd::batch<float, A>& x, uint8_t* out) {
+    if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
+#if defined(__AVX512F__)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                         _mm512_cvtepi32_epi8(_mm512_cvttps_epi32(x)));
+        return;
+#endif
+    }
+    constexpr std::size_t n = xsimd::batch<float, A>::size;
+    alignas(64) int32_t t[n];
+    xsimd::batch_cast<int32_t>(x).store_aligned(t);
+    for (std::size_t k = 0; k < n; ++k) out[k] = static_cast<uint8_t>(t[k]);
 }
 
 }  // namespace lmm::detail::num

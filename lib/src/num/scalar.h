@@ -1,6 +1,7 @@
 // Scalar members of the number vocabulary: a packet of one lane. Masks are plain bools.
 #pragma once
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 
 #include "num/traits.h"
@@ -70,6 +71,11 @@ inline S lane(S x, int) {
 template <class S>
 inline void store(S x, S* out) {
     *out = x;
+}
+/// A whole number in [0, 255] as a byte.
+template <class S>
+inline void store_bytes(S x, uint8_t* out) {
+    *out = static_cast<uint8_t>(x);
 }
 
 }  // namespace lmm::detail::num
