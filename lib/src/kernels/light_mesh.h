@@ -938,6 +938,29 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
         Real acc[NL ? NL : max_lights];
         for (uint32_t li = 0; li < nl; ++li) acc[li] = zero;
         Real m = zero;
+        // The lanes that see each node, and its bytes, kept until a chunk is full and then
+        // summed in a loop of their own: in the node loop GCC kept the sums in memory, each
+        // node waiting for the previous node's store (register pressure).
+        constexpr int chunk = 64;
+        uint32_t seen_bits[chunk];
+        const uint8_t* seen_q[chunk];
+        int n_seen = 0;
+        auto add_seen = [&]() __attribute__((always_inline)) {
+            for (int t = 0; t < n_seen; ++t) {
+                const num::Mask<Real> sm = num::mask_from_bits<Real>(seen_bits[t]);
+                const uint8_t* q = seen_q[t];
+                m = m + num::select(sm, one, zero);
+                auto add = [&](uint32_t li) __attribute__((always_inline)) {
+                    acc[li] = acc[li] + num::select(sm, Real(byte_value<S>(q[li])), zero);
+                };
+                if constexpr (NL == 0) {
+                    for (uint32_t li = 0; li < nl; ++li) add(li);
+                } else {
+                    for_each_fixed_light<NL>(add);
+                }
+            }
+            n_seen = 0;
+        };
         // Node x (lattice indices i, j, k; bytes q) against every lane. Inlined, so that
         // the lanes' points, boxes and sums stay in registers across nodes (as a call it kept
         // them in memory).
@@ -962,15 +985,9 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
                 cnt.node_tests += uint64_t(__builtin_popcount(num::bits(ok)));
                 seen = ok & !segments_blocked(g, near, ov, x);
             }
-            m = m + num::select(seen, one, zero);
-            auto add = [&](uint32_t li) __attribute__((always_inline)) {
-                acc[li] = acc[li] + num::select(seen, Real(byte_value<S>(q[li])), zero);
-            };
-            if constexpr (NL == 0) {
-                for (uint32_t li = 0; li < nl; ++li) add(li);
-            } else {
-                for_each_fixed_light<NL>(add);
-            }
+            seen_bits[n_seen] = num::bits(seen);
+            seen_q[n_seen++] = q;
+            if (n_seen == chunk) add_seen();
         };
         for_each_brick_in(lm, lo, hi, [&](int32_t bi, int32_t bj, int32_t bk, uint32_t ub)
                                           __attribute__((always_inline)) {
@@ -1000,6 +1017,7 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             }
             return true;
         });
+        add_seen();
         num::store(m, ms);
         const num::Mask<Real> got = num::mask_from_bits<Real>(lanes) & (m > zero);
         settled = num::bits(got);
