@@ -949,9 +949,10 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             for (int t = 0; t < n_seen; ++t) {
                 const num::Mask<Real> sm = num::mask_from_bits<Real>(seen_bits[t]);
                 const uint8_t* q = seen_q[t];
-                m = m + num::select(sm, one, zero);
+                // Masked adds (the unmasked lanes keep their sums, as adding 0 would).
+                m = num::select(sm, m + one, m);
                 auto add = [&](uint32_t li) __attribute__((always_inline)) {
-                    acc[li] = acc[li] + num::select(sm, Real(byte_value<S>(q[li])), zero);
+                    acc[li] = num::select(sm, acc[li] + Real(byte_value<S>(q[li])), acc[li]);
                 };
                 if constexpr (NL == 0) {
                     for (uint32_t li = 0; li < nl; ++li) add(li);
