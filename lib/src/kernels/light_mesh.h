@@ -563,31 +563,34 @@ int near_primitives(const GridData<S>& g, const Vec3<S>& plo, const Vec3<S>& phi
 namespace lmm::detail {
 
 /// Bounding box [*lo, *hi] of the points (px, py, pz) of the lanes in `lanes` (not empty).
-template <class S>
+template <class Real, class S>
 inline void lanes_box(const S* px, const S* py, const S* pz, uint32_t lanes, Vec3<S>* lo,
                       Vec3<S>* hi) {
-    const int k0 = __builtin_ctz(lanes);
-    *lo = *hi = Vec3<S>(px[k0], py[k0], pz[k0]);
-    for (uint32_t b = lanes; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        const Vec3<S> p(px[k], py[k], pz[k]);
-        *lo = vmin(*lo, p), *hi = vmax(*hi, p);
-    }
+    // Reductions over the packet, not a loop over the lanes (a chain of min and max).
+    const num::Mask<Real> m = num::mask_from_bits<Real>(lanes);
+    const Real inf = num::infinity<Real>();
+    const Real x = num::load<Real>(px), y = num::load<Real>(py), z = num::load<Real>(pz);
+    *lo = Vec3<S>(num::reduce_min(num::select(m, x, inf)), num::reduce_min(num::select(m, y, inf)),
+                  num::reduce_min(num::select(m, z, inf)));
+    *hi = Vec3<S>(num::reduce_max(num::select(m, x, -inf)),
+                  num::reduce_max(num::select(m, y, -inf)),
+                  num::reduce_max(num::select(m, z, -inf)));
 }
 
 /// Whether the lanes in `lanes` (not empty) share one normal (nx, ny, nz); then *n is it and
 /// *dmin the least P.n over their points (px, py, pz).
-template <class S>
+template <class Real, class S>
 inline bool lanes_share_plane(const S* px, const S* py, const S* pz, const S* nx, const S* ny,
                               const S* nz, uint32_t lanes, Vec3<S>* n, S* dmin) {
     const int k0 = __builtin_ctz(lanes);
     *n = Vec3<S>(nx[k0], ny[k0], nz[k0]);
-    *dmin = dot(Vec3<S>(px[k0], py[k0], pz[k0]), *n);
-    for (uint32_t b = lanes; b; b &= b - 1) {
-        const int k = __builtin_ctz(b);
-        if (nx[k] != n->x || ny[k] != n->y || nz[k] != n->z) return false;
-        *dmin = std::min(*dmin, dot(Vec3<S>(px[k], py[k], pz[k]), *n));
-    }
+    const num::Mask<Real> same = (num::load<Real>(nx) == Real(n->x)) &
+                                 (num::load<Real>(ny) == Real(n->y)) &
+                                 (num::load<Real>(nz) == Real(n->z));
+    if (lanes & ~num::bits(same)) return false;
+    const Vec3<Real> p(num::load<Real>(px), num::load<Real>(py), num::load<Real>(pz));
+    *dmin = num::reduce_min(num::select(num::mask_from_bits<Real>(lanes), dot(p, Vec3<Real>(*n)),
+                                        num::infinity<Real>()));
     return true;
 }
 
@@ -1148,7 +1151,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
     num::store(n.x, nx), num::store(n.y, ny), num::store(n.z, nz);
     Vec3<S> plo, phi;
-    lanes_box(px, py, pz, group, &plo, &phi);
+    lanes_box<Real>(px, py, pz, group, &plo, &phi);
     near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, own_mode == own_tested,
                                  near.ids);
     near.common = nullptr;
@@ -1166,7 +1169,7 @@ uint32_t lmm_group_walk(const GridData<S>& g, const LightMeshData<S>& lm, const 
     if (inside_of) {
         // From inside a solid, the nodes inside it within reach of the group.
         ref = common_front_bytes<Real, S>(lm, plo, phi, nullptr, S(0), lo, hi, inside_of);
-    } else if (lanes_share_plane(px, py, pz, nx, ny, nz, group, &n0, &dmin)) {
+    } else if (lanes_share_plane<Real>(px, py, pz, nx, ny, nz, group, &n0, &dmin)) {
         ref = common_front_bytes<Real, S>(lm, plo, phi, &n0, dmin, lo, hi, nullptr);
     } else if (own_mode == own_free && (op.kind == prim_sphere || op.kind == prim_box)) {
         // Points on the outside of a convex solid (own_free: seen from outside).
@@ -1354,7 +1357,7 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
         alignas(64) S px[L], py[L], pz[L];
         num::store(P.x, px), num::store(P.y, py), num::store(P.z, pz);
         Vec3<S> plo, phi;
-        lanes_box(px, py, pz, rest, &plo, &phi);
+        lanes_box<Real>(px, py, pz, rest, &plo, &phi);
         near.count = near_primitives(g, plo, phi, near_radius(g, lm), own, false, near.ids);
         near.common = nullptr;
         return certified;

@@ -259,8 +259,9 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                 const int k0 = __builtin_ctz(left);
                 Vec3<S> plo, phi, n0;
                 S dmin;
-                lanes_box(px, py, pz, left, &plo, &phi);
-                const bool planar = lanes_share_plane(px, py, pz, nsx, nsy, nsz, left, &n0, &dmin);
+                lanes_box<Real>(px, py, pz, left, &plo, &phi);
+                const bool planar =
+                    lanes_share_plane<Real>(px, py, pz, nsx, nsy, nsz, left, &n0, &dmin);
                 const int om = own_mode(k0);
                 from_mesh |= group_literal<Real>(
                     g, *cx.mesh, plo, phi, planar ? &n0 : nullptr, dmin, group_near[gi], P, ns,
