@@ -1268,8 +1268,13 @@ uint32_t lmm_group_probe(const GridData<S>& g, const LightMeshData<S>& lm, const
     {
         const int ka = __builtin_ctz(group), kb = 31 - __builtin_clz(group);
         const S half_r = S(0.5) * lm.r;
-        const Vec3<S> mid = (lane(P, ka) + lane(n, ka) * half_r + lane(P, kb) +
-                             lane(n, kb) * half_r) * S(0.5) - lm.origin;
+        // The two lanes from one store of each packet (not a lane extraction each).
+        alignas(64) S pv[6][L];
+        num::store(P.x, pv[0]), num::store(P.y, pv[1]), num::store(P.z, pv[2]);
+        num::store(n.x, pv[3]), num::store(n.y, pv[4]), num::store(n.z, pv[5]);
+        const Vec3<S> pa(pv[0][ka], pv[1][ka], pv[2][ka]), pb(pv[0][kb], pv[1][kb], pv[2][kb]);
+        const Vec3<S> na(pv[3][ka], pv[4][ka], pv[5][ka]), nb(pv[3][kb], pv[4][kb], pv[5][kb]);
+        const Vec3<S> mid = (pa + na * half_r + pb + nb * half_r) * S(0.5) - lm.origin;
         const int32_t i = int32_t(std::floor(mid.x * lm.inv_h + S(0.5))),
                       j = int32_t(std::floor(mid.y * lm.inv_h + S(0.5))),
                       k = int32_t(std::floor(mid.z * lm.inv_h + S(0.5)));
