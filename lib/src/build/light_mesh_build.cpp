@@ -495,6 +495,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->origin = L.origin;
     d->h = L.h, d->inv_h = S(1) / L.h, d->r = L.r, d->r2 = L.r * L.r, d->eps = L.eps;
     for (int k = 0; k < 3; ++k) d->dims[k] = L.dims[k], d->bdims[k] = L.bdims[k];
+    d->box_implied = lattice_step_implies_boxes(*d);
     d->lights = s.light_count;
     d->bricks = uint32_t(bricks);
     d->brick_bits = brick_bits;

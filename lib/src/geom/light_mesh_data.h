@@ -1,5 +1,7 @@
 // The light mesh's layout in memory, and node lookup (see lmm/light_mesh.h for the design).
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -16,6 +18,7 @@ struct LightMeshData {
     Vec3<S> origin;  // node (0,0,0): bounding box minimum minus r
     S h, inv_h, r, r2, eps;
     int32_t dims[3], bdims[3];
+    bool box_implied;  // lattice_step_implies_boxes, fixed by the lattice (set by init)
     uint32_t lights, bricks;
     const uint64_t* brick_bits;   // dense, one bit per brick
     const uint32_t* brick_rank;   // used bricks before each 64-bit word of brick_bits
@@ -135,6 +138,18 @@ template <class S>
 inline constexpr ByteValue<S> byte_value_table{};
 template <class S>
 inline S byte_value(uint8_t q) { return byte_value_table<S>.v[q]; }
+
+/// Whether the lattice step is large against the rounding of its coordinates: h above 0.01 of
+/// the largest coordinate plus 0.01 r (kernels/light_mesh.h, candidate_box_implied, says what
+/// it implies). Depends on the lattice alone; init stores it in box_implied.
+template <class S>
+inline bool lattice_step_implies_boxes(const LightMeshData<S>& lm) {
+    S mag = S(0);
+    for (int a = 0; a < 3; ++a)
+        mag = std::max(mag, std::max(std::fabs(lm.origin[a]),
+                                     std::fabs(lm.origin[a] + lm.h * S(lm.dims[a] - 1))));
+    return lm.h > S(0.01) * mag + S(0.01) * lm.r;
+}
 
 /// Whether the bytes of two nodes are equal: 8 and 4 lights at a time as words (no library
 /// call, few branches; the fixed-size copies compile to single loads).

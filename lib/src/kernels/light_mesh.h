@@ -211,11 +211,7 @@ inline void candidate_bounds(const LightMeshData<S>& lm, int a, const Real& plo,
 /// (M about 7), at h = 0.05 not; scenes far from the origin do not.
 template <class S>
 inline bool candidate_box_implied(const LightMeshData<S>& lm) {
-    S mag = S(0);
-    for (int a = 0; a < 3; ++a)
-        mag = std::max(mag, std::max(std::fabs(lm.origin[a]),
-                                     std::fabs(lm.origin[a] + lm.h * S(lm.dims[a] - 1))));
-    return lm.h > S(0.01) * mag + S(0.01) * lm.r;
+    return lm.box_implied;  // lattice_step_implies_boxes, stored by init
 }
 
 /// Lanes whose candidate box (candidate_bounds around their point P) holds the node of lattice
