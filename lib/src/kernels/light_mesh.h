@@ -961,9 +961,9 @@ uint32_t group_literal(const GridData<S>& g, const LightMeshData<S>& lm, const V
             }
             n_seen = 0;
         };
-        // Node x (lattice indices i, j, k; bytes q) against every lane. Inlined, so that
-        // the lanes' points, boxes and sums stay in registers across nodes (as a call it kept
-        // them in memory).
+        // Node x (lattice indices i, j, k; bytes q) against every lane: the lanes that see it
+        // go to the records above. Inlined, so that the lanes' points and boxes stay in
+        // registers across nodes (as a call it kept them in memory).
         auto node = [&](const Vec3<Real>& x, int32_t i, int32_t j, int32_t k,
                         const uint8_t* q) __attribute__((always_inline)) {
             const Vec3<Real> dx = x - P;

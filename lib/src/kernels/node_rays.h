@@ -106,7 +106,10 @@ struct NodeRayCull {
 };
 
 /// Transmittance of node rays (origins x, unit directions d, lengths dist) through the
-/// primitives kept[0 .. n): every root in (0, dist) multiplies by the primitive's T.
+/// primitives kept[0 .. n): every root in (0, dist) multiplies by the primitive's T. The rule of
+/// the grid walk's Transmittance visitor over one span (0, dist); calling that visitor here
+/// (its span test t >= 0 on top of t > 0) made the build 8 % slower, so the rule is spelled
+/// out once more, and DirectNodeRays.EqualTheGridWalkBitForBit holds the two together.
 template <class Real, class S>
 Real node_ray_transmittance(const GridData<S>& g, const uint32_t* kept, int n, const Vec3<Real>& x,
                             const Vec3<Real>& d, const Real& dist, const num::Mask<Real>& valid) {
