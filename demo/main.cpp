@@ -21,7 +21,7 @@ namespace {
 const char* usage =
     "usage: lmm-demo SCENE.nff [--method rrta|lmm] [--h H] [--ki K] [--width W --height H]\n"
     "                [--spd] [--ambient A] [--path reference|simd] [--threads N]\n"
-    "                [--out PREFIX] [--stats] [--literal] [--quiet]\n"
+    "                [--out PREFIX] [--stats] [--literal] [--no-seal] [--quiet]\n"
     "                [--light-radius R [--light-samples N]]\n"
     "  --method   rrta: Whitted ray tracing with shadow rays; lmm: light meshes (default)\n"
     "  --h        light mesh step in scene units (default 0.15)\n"
@@ -34,6 +34,7 @@ const char* usage =
     "  --out      output prefix (default: the scene name); writes PREFIX.png and PREFIX.pfm\n"
     "  --stats    print one JSON line of ray statistics and timings\n"
     "  --literal  LMM without its exact shortcuts (same picture, slower)\n"
+    "  --no-seal  store the light-mesh nodes inside opaque closed solids too (same picture)\n"
     "  --light-radius  RRTA with spherical area lights of radius R (scene units) instead of\n"
     "             point lights: soft shadows by N shadow rays per light per point\n"
     "  --light-samples N  shadow rays per light per point, 1..65536 (default 64)\n";
@@ -123,6 +124,7 @@ int main(int argc, char** argv) {
             if (a == "--spd") opt.spd = true;
             else if (a == "--stats") stats = true;
             else if (a == "--literal") opt.lmm_shortcuts = false;
+            else if (a == "--no-seal") opt.seal_solids = false;
             else if (a == "--quiet") quiet = true;
             else if (!a.empty() && a[0] == '-') {
                 std::fprintf(stderr, "lmm-demo: unknown option '%s'\n%s", a.c_str(), usage);
@@ -187,7 +189,7 @@ int main(int argc, char** argv) {
             "{\"scene\":\"%s\",\"method\":\"%s\",\"path\":\"%s\",\"arch\":\"%s\",\"lanes\":%d,"
             "\"width\":%d,\"height\":%d,\"threads\":%d,\"eye_rays\":%llu,\"eye_hit_rays\":%llu,"
             "\"reflect_rays\":%llu,\"refract_rays\":%llu,\"tir_events\":%llu,"
-            "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"lmm_certified_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"dense_nodes\":%llu,"
+            "\"shadow_rays\":%llu,\"lmm_points\":%llu,\"lmm_full_points\":%llu,\"lmm_certified_points\":%llu,\"node_tests\":%llu,\"nodes\":%llu,\"sealed_nodes\":%llu,\"dense_nodes\":%llu,"
             "\"mesh_bytes\":%zu,\"dense_bytes\":%zu,\"grid_bytes\":%zu,\"mean_m\":%.4f,"
             "\"fallback_share\":%.6f,\"grid_ms\":%.3f,\"mesh_init_ms\":%.3f,\"mesh_compute_ms\":%.3f,"
             "\"build_ms\":%.3f,\"render_ms\":%.3f,\"light_radius\":%g,\"light_samples\":%u}\n",
@@ -201,7 +203,7 @@ int main(int argc, char** argv) {
             (unsigned long long)s.lmm_points, (unsigned long long)s.lmm_full_points,
             (unsigned long long)s.lmm_certified_points,
             (unsigned long long)s.node_tests, (unsigned long long)prep.mesh.stored_nodes,
-            (unsigned long long)prep.mesh.dense_nodes, prep.mesh.bytes, prep.mesh.dense_bytes,
+            (unsigned long long)prep.mesh.sealed_nodes, (unsigned long long)prep.mesh.dense_nodes, prep.mesh.bytes, prep.mesh.dense_bytes,
             prep.grid.bytes, mean_m, fallback, prep.grid_ms, prep.mesh_init_ms,
             prep.mesh_compute_ms, prep.mesh_init_ms + prep.mesh_compute_ms, frame.render_ms,
             double(opt.light_radius), opt.light_samples);

@@ -1,5 +1,6 @@
 // Public render and light-mesh entry points: validate, then dispatch to the path.
 #include "diag.h"
+#include "geom/sealed_solids.h"
 #include "lmm/render.h"
 #include "path_entry.h"
 #include "scene_check.h"
@@ -64,6 +65,9 @@ Status render_rows(const SceneDesc& scene, const Grid& grid, const LightMesh* me
     if (p.method == Method::lmm && (!mesh || !mesh->data || mesh->precision != grid.precision))
         return fail(diag, Status::invalid_argument,
                     "method lmm needs a light mesh built with this grid's precision");
+    if (p.method == Method::lmm)
+        if (Status st = detail::check_sealed_camera(scene, grid, *mesh, diag); st != Status::ok)
+            return st;
     if (!(p.ambient >= 0) || !detail::finite(p.ambient))
         return fail(diag, Status::invalid_argument, "ambient %g must be >= 0", double(p.ambient));
     if (p.max_depth < 1 || p.max_depth > uint32_t(max_depth))

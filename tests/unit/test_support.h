@@ -139,9 +139,10 @@ struct BuiltMesh {
 };
 
 inline ::testing::AssertionResult build_mesh(const SceneDesc& s, const Grid& g, float h, float ki,
-                                             Path path, BuiltMesh* out) {
+                                             Path path, BuiltMesh* out, bool seal = true) {
     LightMeshParams lp;
     lp.h = h, lp.ki = ki;
+    lp.seal_solids = seal;
     size_t bytes = 0;
     Diagnostic d;
     Status st = light_mesh_required_bytes(s, g, lp, &bytes, &d);

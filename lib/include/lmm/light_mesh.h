@@ -1,7 +1,8 @@
 // The light mesh (SPEC section 3): visibility of every light at the nodes x = o + h (i, j, k)
 // of a lattice over the scene's bounding box grown by r = kI h, stored as 8 bits per light per
-// node and only for nodes a surface point can use (within r of a surface, and not closer than
-// eps = 1e-5 x diagonal to any surface).
+// node and only for nodes a surface point can use: within r of a surface, not closer than
+// eps = 1e-5 x diagonal to any surface, and (unless LightMeshParams::seal_solids is off) not
+// inside an opaque closed convex solid the camera is outside of, which no ray enters.
 //
 // Storage: bricks of 4x4x4 nodes. A dense bitmap (one bit per brick) with a rank table says
 // which bricks hold nodes; each such brick has a 24-byte record (64-bit node mask, index of
@@ -31,6 +32,11 @@ enum class Path : uint32_t { reference = 0, simd = 1 };
 struct LightMeshParams {
     float h = 0.15f;   // lattice step, scene units, > 0
     float ki = 2.0f;   // interpolation factor, in (0, 4]; r = ki * h
+    // Leave out the nodes inside opaque closed convex solids that the camera is outside of
+    // (spheres, boxes, closed meshes of polygons and triangles): no ray reaches them, so no
+    // shaded point can use them. The pictures stay the same; a render with a camera inside
+    // such a solid fails until the mesh is built for it (see render_rows).
+    bool seal_solids = true;
 };
 
 /// Largest kI: the candidate nodes of a point are at most (2 kI + 1)^3.
@@ -43,6 +49,7 @@ struct LightMesh {
     uint32_t light_count = 0;
     uint32_t brick_count = 0;      // bricks that hold stored nodes
     uint64_t stored_nodes = 0;
+    uint64_t sealed_nodes = 0;     // nodes within r of a surface left out inside sealed solids
     uint64_t dense_nodes = 0;      // dims[0] * dims[1] * dims[2]
     size_t bytes = 0;              // memory in use
     size_t dense_bytes = 0;        // dense_nodes * light_count: a full lattice of bytes

@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "diag.h"
 #include "geom/distance.h"
 #include "geom/light_mesh_data.h"
+#include "geom/sealed_solids.h"
 #include "lmm/light_mesh.h"
 
 namespace lmm {
@@ -201,10 +203,57 @@ Classes classify_sphere(const S* q, S R, const Bands<S>& b) {
     return {pack_bytes(br), pack_bytes(be), pack_bytes(sn), pack_bytes(sa)};
 }
 
-/// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r].
+/// The slots (coordinates xs, ys, zs) that lie clearly inside a sealed solid: one of the
+/// primitives solid[0 .. n) (opaque spheres and boxes the camera is outside) or a sealed mesh
+/// whose box meets the brick's [blo, bhi]. Loops over all 64 slots, without branches, so that
+/// they vectorise.
 template <class S>
-uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, int32_t bi,
-                    int32_t bj, int32_t bk) {
+uint64_t sealed_slots(const GridData<S>& g, const SealedSolids<S>& ss, const uint32_t* solid,
+                      int n, const Vec3<S>& blo, const Vec3<S>& bhi, const S* xs, const S* ys,
+                      const S* zs) {
+    const S m = ss.margin;
+    alignas(64) uint8_t in[64];
+    alignas(64) S worst[64];
+    uint64_t inside = 0;
+    for (int t = 0; t < n; ++t) {
+        const Prim<S>& p = g.prims[solid[t]];
+        if (p.kind == prim_sphere) {
+            if (!(p.b.x > m)) continue;
+            const S lim2 = (p.b.x - m) * (p.b.x - m);
+            for (int nb = 0; nb < 64; ++nb) {
+                const S dx = xs[nb] - p.a.x, dy = ys[nb] - p.a.y, dz = zs[nb] - p.a.z;
+                in[nb] = uint8_t(dx * dx + dy * dy + dz * dz < lim2);
+            }
+        } else {
+            for (int nb = 0; nb < 64; ++nb)
+                in[nb] = uint8_t((xs[nb] > p.a.x + m) & (xs[nb] < p.b.x - m) &
+                                 (ys[nb] > p.a.y + m) & (ys[nb] < p.b.y - m) &
+                                 (zs[nb] > p.a.z + m) & (zs[nb] < p.b.z - m));
+        }
+        inside |= pack_bytes(in);
+    }
+    for (uint32_t k = 0; k < ss.solids; ++k) {
+        if (box_gap2(ss.lo[k], ss.hi[k], blo, bhi) > S(0)) continue;
+        // Inside: behind every face plane by more than the margin.
+        for (int nb = 0; nb < 64; ++nb) worst[nb] = -std::numeric_limits<S>::infinity();
+        for (uint32_t f = ss.first[k]; f < ss.first[k + 1]; ++f) {
+            const Vec3<S> nf = ss.n[f];
+            const S df = ss.d[f];
+            for (int nb = 0; nb < 64; ++nb)
+                worst[nb] = std::max(worst[nb], nf.x * xs[nb] + nf.y * ys[nb] + nf.z * zs[nb] - df);
+        }
+        for (int nb = 0; nb < 64; ++nb) in[nb] = uint8_t(worst[nb] < -m);
+        inside |= pack_bytes(in);
+    }
+    return inside;
+}
+
+/// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r], and
+/// not inside a sealed solid (their count to *sealed).
+template <class S>
+uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
+                    const SealedSolids<S>& ss, int32_t bi, int32_t bj, int32_t bk,
+                    uint64_t* sealed) {
     const int32_t b[3] = {bi, bj, bk};
     int32_t n0[3], n1[3], c0[3], c1[3];
     for (int k = 0; k < 3; ++k) {
@@ -253,6 +302,9 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     constexpr int max_seen = 64;
     uint32_t seen[max_seen];
     int n_seen = 0;
+    constexpr int max_solid = 8;
+    uint32_t solid[max_solid];
+    int n_solid = 0;
     for (int32_t z = c0[2]; z <= c1[2]; ++z)
         for (int32_t y = c0[1]; y <= c1[1]; ++y)
             for (int32_t x = c0[0]; x <= c1[0]; ++x) {
@@ -272,6 +324,12 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                     }
                     const Prim<S>& p = g.prims[id];
                     if (box_gap2(p.lo, p.hi, blo, bhi) > reach_r * reach_r) continue;
+                    // Opaque spheres and boxes that may hold nodes of the brick, the camera
+                    // outside them, seal those nodes (more than max_solid: fewer sealed).
+                    if (ss.on && n_solid < max_solid && solid_prim(p) &&
+                        box_gap2(p.lo, p.hi, blo, bhi) == S(0) &&
+                        outside_prim(p, ss.camera, ss.margin))
+                        solid[n_solid++] = id;
                     const bool sphere = p.kind == prim_sphere;
                     if (sphere) {
                         // The shell R - r .. R + r around the centre must meet the box.
@@ -372,16 +430,21 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                     }
                 }
             }
-    return near & ~absorbed;
+    const uint64_t stored = near & ~absorbed;
+    if (!stored || !ss.on) return stored;
+    const uint64_t in = stored & sealed_slots(g, ss, solid, n_solid, blo, bhi, xs, ys, zs);
+    *sealed += uint64_t(__builtin_popcountll(in));
+    return stored & ~in;
 }
 
 /// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
 template <class S, class F>
-void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L, F&& f) {
+void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
+                    const SealedSolids<S>& ss, uint64_t* sealed, F&& f) {
     for (int32_t bk = 0; bk < L.bdims[2]; ++bk)
         for (int32_t bj = 0; bj < L.bdims[1]; ++bj)
             for (int32_t bi = 0; bi < L.bdims[0]; ++bi) {
-                const uint64_t m = brick_mask(g, s, L, bi, bj, bk);
+                const uint64_t m = brick_mask(g, s, L, ss, bi, bj, bk, sealed);
                 if (m) f(bi, bj, bk, m);
             }
 }
@@ -417,8 +480,9 @@ Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
     const GridData<S>& g = grid_data<S>(grid.data);
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
-    uint64_t bricks = 0, nodes = 0;
-    for_each_brick(g, s, L, [&](int32_t, int32_t, int32_t, uint64_t m) {
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, L.eps);
+    uint64_t bricks = 0, nodes = 0, sealed = 0;
+    for_each_brick(g, s, L, ss, &sealed, [&](int32_t, int32_t, int32_t, uint64_t m) {
         ++bricks;
         nodes += uint64_t(__builtin_popcountll(m));
     });
@@ -445,9 +509,10 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     };
     const size_t front = layout(L, s.light_count, 0, 0).total;
     char* base = static_cast<char*>(mem);
-    uint64_t bricks = 0, nodes = 0;
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, L.eps);
+    uint64_t bricks = 0, nodes = 0, sealed = 0;
     bool room = mem != nullptr;
-    for_each_brick(g, s, L, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
+    for_each_brick(g, s, L, ss, &sealed, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
         ++bricks;
         nodes += uint64_t(__builtin_popcountll(m));
         const size_t used = size_t(bricks) * sizeof(Record);
@@ -507,6 +572,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->q = q;
     d->cert_state = cert_state;
     d->cert_bits = cert_bits;
+    d->sealed = ss;
 
     LightMesh r;
     r.data = d;
@@ -515,11 +581,38 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     r.light_count = s.light_count;
     r.brick_count = uint32_t(bricks);
     r.stored_nodes = nodes;
+    r.sealed_nodes = sealed;
     r.dense_nodes = uint64_t(L.dims[0]) * uint64_t(L.dims[1]) * uint64_t(L.dims[2]);
     r.bytes = z.total;
     r.dense_bytes = size_t(r.dense_nodes) * s.light_count;
     r.h = lp.h, r.ki = lp.ki, r.r = float(L.r), r.eps = float(L.eps);
     *out = r;
+    return Status::ok;
+}
+
+template <class S>
+Status sealed_camera(const SceneDesc& s, const GridData<S>& g, const LightMeshData<S>& lm,
+                     Diagnostic* diag) {
+    const SealedSolids<S>& ss = lm.sealed;
+    const Vec3<S> cam(S(s.camera.from.x), S(s.camera.from.y), S(s.camera.from.z));
+    if (!ss.on || (cam.x == ss.camera.x && cam.y == ss.camera.y && cam.z == ss.camera.z))
+        return Status::ok;
+    auto inside = [&](const char* what, uint32_t index) {
+        return fail(diag, Status::invalid_argument,
+                    "light mesh: the camera at (%g, %g, %g) is not outside %s %u, whose inside "
+                    "the mesh left out for the camera at (%g, %g, %g): build the mesh for this "
+                    "camera, or with LightMeshParams::seal_solids = false",
+                    double(cam.x), double(cam.y), double(cam.z), what, index,
+                    double(ss.camera.x), double(ss.camera.y), double(ss.camera.z));
+    };
+    for (uint32_t k = 0; k < ss.solids; ++k)
+        if (!outside_mesh(ss, k, cam)) return inside("closed mesh", k);
+    for (uint32_t id = 0; id < g.prim_count; ++id) {
+        const Prim<S>& p = g.prims[id];
+        if (solid_prim(p) && outside_prim(p, ss.camera, ss.margin) &&
+            !outside_prim(p, cam, ss.margin))
+            return inside(p.kind == prim_sphere ? "sphere" : "box", p.source_index);
+    }
     return Status::ok;
 }
 
@@ -529,6 +622,16 @@ Status check(const Grid& grid, Diagnostic* diag) {
 }
 
 }  // namespace
+
+Status check_sealed_camera(const SceneDesc& s, const Grid& grid, const LightMesh& mesh,
+                           Diagnostic* diag) {
+    return grid.precision == Precision::f64
+               ? sealed_camera(s, grid_data<double>(grid.data),
+                               light_mesh_data<double>(mesh.data), diag)
+               : sealed_camera(s, grid_data<float>(grid.data), light_mesh_data<float>(mesh.data),
+                               diag);
+}
+
 }  // namespace detail
 
 Status light_mesh_required_bytes(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "geom/sealed_solids.h"
 #include "geom/vec3.h"
 #include "num/atomic.h"
 
@@ -36,6 +37,7 @@ struct LightMeshData {
     // stored node a bit (32 to a word). Shared by the render threads: atomic words.
     uint32_t* cert_state;
     uint32_t* cert_bits;
+    SealedSolids<S> sealed;  // the solids whose inside nodes are not stored (sealed_solids.h)
 
     /// Empties the certificate state of used brick ub (its bytes changed).
     void forget_certificates(uint32_t ub) const {
