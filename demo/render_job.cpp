@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <thread>
@@ -36,10 +37,70 @@ void AlignedBuffer::resize(size_t bytes) {
     size_ = bytes;
 }
 
+namespace {
+
+/// Worker threads kept for the whole run, as a game's job system keeps them: starting
+/// threads for every call cost more than a light-mesh compute of fig1 takes (0.2 ms), and a
+/// frame makes two such calls. The caller takes part as worker 0; helpers sleep between jobs.
+class WorkerPool {
+public:
+    ~WorkerPool() {
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            stop_ = true;
+        }
+        start_.notify_all();
+        for (std::thread& t : threads_) t.join();
+    }
+    /// body(0) on the caller and body(1 .. helpers) on helper threads; returns when all are
+    /// done. One job at a time.
+    void run(int helpers, const std::function<void(int)>& body) {
+        std::lock_guard<std::mutex> one_job(job_);
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            while (int(threads_.size()) < helpers) {
+                const int id = int(threads_.size());
+                threads_.emplace_back([this, id] { serve(id); });
+            }
+            body_ = &body, wanted_ = helpers, pending_ = helpers, ++generation_;
+        }
+        start_.notify_all();
+        body(0);
+        std::unique_lock<std::mutex> lock(m_);
+        done_.wait(lock, [this] { return pending_ == 0; });
+    }
+
+private:
+    void serve(int id) {
+        uint64_t seen = 0;
+        std::unique_lock<std::mutex> lock(m_);
+        for (;;) {
+            start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+            if (stop_) return;
+            seen = generation_;
+            if (id >= wanted_) continue;
+            const std::function<void(int)>* body = body_;
+            lock.unlock();
+            (*body)(id + 1);
+            lock.lock();
+            if (--pending_ == 0) done_.notify_one();
+        }
+    }
+    std::mutex job_, m_;
+    std::condition_variable start_, done_;
+    std::vector<std::thread> threads_;
+    const std::function<void(int)>* body_ = nullptr;
+    uint64_t generation_ = 0;
+    int wanted_ = 0, pending_ = 0;
+    bool stop_ = false;
+};
+
+}  // namespace
+
 void parallel_chunks(uint32_t count, uint32_t chunk, int threads,
                      const std::function<void(uint32_t, uint32_t, int)>& f) {
     std::atomic<uint32_t> next{0};
-    auto worker = [&](int id) {
+    const std::function<void(int)> worker = [&](int id) {
         for (;;) {
             const uint32_t b = next.fetch_add(chunk);
             if (b >= count) break;
@@ -50,9 +111,8 @@ void parallel_chunks(uint32_t count, uint32_t chunk, int threads,
         worker(0);
         return;
     }
-    std::vector<std::thread> pool;
-    for (int i = 0; i < threads; ++i) pool.emplace_back(worker, i);
-    for (std::thread& t : pool) t.join();
+    static WorkerPool pool;
+    pool.run(threads - 1, worker);
 }
 
 bool prepare(const SceneDesc& scene, const JobOptions& opt, Prepared* out, std::string* error) {

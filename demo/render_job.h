@@ -68,7 +68,8 @@ bool render(const SceneDesc& scene, const Prepared& prep, const JobOptions& opt,
 bool run(const SceneDesc& scene, const JobOptions& opt, Prepared* prep, Frame* out,
          std::string* error);
 
-/// Runs f(begin, end) over [0, count) in chunks of `chunk` on `threads` workers.
+/// Runs f(begin, end, worker) over [0, count) in chunks of `chunk` on `threads` workers: the
+/// caller and threads of a pool that lives until the program ends.
 void parallel_chunks(uint32_t count, uint32_t chunk, int threads,
                      const std::function<void(uint32_t, uint32_t, int)>& f);
 
