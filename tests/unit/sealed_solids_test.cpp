@@ -14,6 +14,7 @@
 
 #include "lmm/scene.h"
 // (keep the order above)
+#include "geom/distance.h"
 #include "geom/grid_data.h"
 #include "geom/light_mesh_data.h"
 #include "geom/sealed_solids.h"
@@ -124,31 +125,64 @@ std::vector<uint64_t> stored_keys(const detail::LightMeshData<S>& m) {
     return out;
 }
 
-// Signed distance of x to the convex solid p or to the floor slab of fig1 (negative inside),
-// written out here: a sphere's centre distance, or the slab's faces.
+// Signed distance of x to fig1's and fig5's solids (negative inside), written out here: the
+// opaque spheres' centre distances and the floor slab [-6, 6] x [-0.5, 0] x [-5, 5].
 double inside_depth(const SceneDesc& sc, const Vec3<double>& x) {
-    double depth = 1e30;  // the deepest inside any opaque sphere or the floor slab
+    double depth = 1e30;
     for (uint32_t k = 0; k < sc.sphere_count; ++k) {
         const Sphere& s = sc.spheres[k];
         if (sc.materials[s.material].t != 0) continue;
         const double dx = x.x - s.centre.x, dy = x.y - s.centre.y, dz = x.z - s.centre.z;
         depth = std::min(depth, std::sqrt(dx * dx + dy * dy + dz * dz) - double(s.radius));
     }
-    // fig1's and fig5's floor: [-6, 6] x [-0.5, 0] x [-5, 5].
     const double slab = std::max({-6.0 - x.x, x.x - 6.0, -0.5 - x.y, x.y, -5.0 - x.z, x.z - 5.0});
     return std::min(depth, slab);
 }
 
-// On fig1 and fig5 (floor slab of 6 quads, opaque spheres): the sealed mesh stores every node
-// of the unsealed one except nodes clearly inside a solid, and at least 1/4 fewer nodes; the
-// nodes it leaves out are all inside (checked against the solids written out above).
-TEST(SealedSolids, LeaveOutOnlyNodesInsideTheSolids) {
+// Whether x lies on a side of planar primitive p that no ray reaches: the open half-space on
+// x's side of p's plane holds neither the camera, nor a light, nor a corner of any other
+// primitive's box.
+bool on_dead_side(const SceneDesc& sc, const detail::GridData<double>& g, uint32_t id,
+                  const Vec3<double>& x) {
+    const detail::Prim<double>& p = g.prims[id];
+    Vec3<double> n = p.a;
+    double d = p.b.x;
+    if (p.kind == detail::prim_triangle) {
+        const Vec3<double> c = cross(p.b, p.c);
+        n = c * (1.0 / std::sqrt(dot(c, c))), d = dot(n, p.a);
+    }
+    const double side = dot(n, x) - d > 0 ? 1.0 : -1.0, m = 1e-3;
+    const Vec3<double> cam(sc.camera.from.x, sc.camera.from.y, sc.camera.from.z);
+    if (side * (dot(n, cam) - d) > -m) return false;
+    for (uint32_t li = 0; li < sc.light_count; ++li) {
+        const Float3& lp = sc.lights[li].position;
+        if (side * (dot(n, Vec3<double>(lp.x, lp.y, lp.z)) - d) > m) return false;
+    }
+    for (uint32_t q = 0; q < g.prim_count; ++q) {
+        if (q == id) continue;
+        for (int corner = 0; corner < 8; ++corner) {
+            const Vec3<double> y((corner & 1) ? g.prims[q].hi.x : g.prims[q].lo.x,
+                                 (corner & 2) ? g.prims[q].hi.y : g.prims[q].lo.y,
+                                 (corner & 4) ? g.prims[q].hi.z : g.prims[q].lo.z);
+            if (side * (dot(n, y) - d) > m) return false;
+        }
+    }
+    return true;
+}
+
+// On fig1 and fig5 (floor slab of 6 quads, opaque spheres) the sealed mesh stores every node
+// of the unsealed one but those that no shaded point can use, at least a third fewer: each
+// node it leaves out lies clearly inside a solid or, for every primitive within r of it (by
+// brute force over the primitives), on a dead side of a planar one (both judged here by their
+// own formulas).
+TEST(SealedSolids, LeaveOutOnlyNodesNoRayReaches) {
     for (const char* name : {"fig1.nff", "fig5.nff"}) {
         nff::NffScene nff;
         ASSERT_TRUE(test::load_scene(name, &nff));
         const SceneDesc sc = nff.desc();
         test::BuiltGrid g;
         ASSERT_TRUE(test::build_grid(sc, Precision::f64, &g));
+        const auto& gd = detail::grid_data<double>(g.grid.data);
         test::BuiltMesh sealed, open;
         ASSERT_TRUE(test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::reference, &sealed, true));
         ASSERT_TRUE(test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::reference, &open, false));
@@ -156,30 +190,43 @@ TEST(SealedSolids, LeaveOutOnlyNodesInsideTheSolids) {
         const auto& mo = detail::light_mesh_data<double>(open.mesh.data);
         EXPECT_EQ(open.mesh.sealed_nodes, 0u);
         EXPECT_EQ(sealed.mesh.stored_nodes + sealed.mesh.sealed_nodes, open.mesh.stored_nodes);
-        EXPECT_LT(4 * sealed.mesh.stored_nodes, 3 * open.mesh.stored_nodes) << name;
+        EXPECT_LT(3 * sealed.mesh.stored_nodes, 2 * open.mesh.stored_nodes) << name;
         const std::vector<uint64_t> ks = stored_keys(ms), ko = stored_keys(mo);
         EXPECT_TRUE(std::includes(ko.begin(), ko.end(), ks.begin(), ks.end())) << name;
         std::vector<uint64_t> gone;
         std::set_difference(ko.begin(), ko.end(), ks.begin(), ks.end(), std::back_inserter(gone));
         ASSERT_EQ(gone.size(), sealed.mesh.sealed_nodes);
         const double margin = ms.sealed.margin;
+        auto at = [&ms](uint64_t key) {
+            return ms.node(int32_t(key & 0xfffff), int32_t((key >> 20) & 0xfffff),
+                           int32_t(key >> 40));
+        };
+        size_t inside = 0, dead = 0;
         for (uint64_t key : gone) {
-            const int32_t i = int32_t(key & 0xfffff), j = int32_t((key >> 20) & 0xfffff),
-                          k = int32_t(key >> 40);
-            const Vec3<double> x = ms.node(i, j, k);
-            EXPECT_LT(inside_depth(sc, x), -margin)
-                << name << ": node (" << i << "," << j << "," << k << ") left out";
+            const Vec3<double> x = at(key);
+            if (inside_depth(sc, x) < -margin) {
+                ++inside;
+                continue;
+            }
+            bool all_dead = true;
+            for (uint32_t id = 0; id < gd.prim_count && all_dead; ++id) {
+                if (detail::distance_to_prim(gd, sc, gd.prims[id], x) > ms.r) continue;
+                const uint32_t kind = gd.prims[id].kind;
+                all_dead = (kind == detail::prim_polygon || kind == detail::prim_triangle) &&
+                           on_dead_side(sc, gd, id, x);
+            }
+            EXPECT_TRUE(all_dead) << name << ": node (" << x.x << ", " << x.y << ", " << x.z
+                                  << ") left out, but a primitive within r sees it";
+            dead += all_dead;
         }
-        // And the nodes kept that lie deep inside: none.
-        for (uint64_t key : ks) {
-            const int32_t i = int32_t(key & 0xfffff), j = int32_t((key >> 20) & 0xfffff),
-                          k = int32_t(key >> 40);
-            EXPECT_GT(inside_depth(sc, ms.node(i, j, k)), -2 * margin)
-                << name << ": node (" << i << "," << j << "," << k << ") kept inside";
-        }
-        std::printf("%s h=0.15: %llu nodes stored, %llu sealed (of %llu)\n", name,
-                    (unsigned long long)sealed.mesh.stored_nodes,
-                    (unsigned long long)sealed.mesh.sealed_nodes,
+        EXPECT_GT(inside, 0u) << name;
+        EXPECT_GT(dead, 0u) << name;
+        // And no node kept lies deep inside.
+        for (uint64_t key : ks)
+            EXPECT_GT(inside_depth(sc, at(key)), -2 * margin) << name << ": kept inside";
+        std::printf("%s h=0.15: %llu nodes stored, %zu left out inside solids, %zu by dead "
+                    "sides (of %llu)\n",
+                    name, (unsigned long long)sealed.mesh.stored_nodes, inside, dead,
                     (unsigned long long)open.mesh.stored_nodes);
     }
 }
@@ -210,8 +257,12 @@ void expect_same_picture(const SceneDesc& sc, const host::JobOptions& base,
         differ += std::memcmp(&fs.rgb[k], &fo.rgb[k], sizeof(float)) != 0;
     EXPECT_EQ(differ, 0u) << name << ": channels differ (" << ps.mesh.sealed_nodes
                           << " nodes sealed)";
-    EXPECT_EQ(fs.stats.lmm_fallbacks, fo.stats.lmm_fallbacks) << name;
-    EXPECT_EQ(fs.stats.shadow_rays, fo.stats.shadow_rays) << name;
+    // Points that rounding puts on an unreached side find no node left and take shadow rays
+    // (sealed_solids.h): the counts may differ, the pictures may not.
+    if (fs.stats.lmm_fallbacks != fo.stats.lmm_fallbacks)
+        std::printf("%s: %llu fallbacks sealed, %llu unsealed\n", name.c_str(),
+                    (unsigned long long)fs.stats.lmm_fallbacks,
+                    (unsigned long long)fo.stats.lmm_fallbacks);
 }
 
 // Bit for bit the pictures of the unsealed mesh: the paper scenes (also with 4 lights, at
@@ -267,8 +318,8 @@ TEST(SealedSolids, PicturesAreThoseOfTheUnsealedMesh) {
 }
 
 // A mesh built for a camera outside the box serves any camera outside every solid it sealed
-// and refuses, by name, a camera inside one; built for a camera inside, it sealed less and
-// renders.
+// and out of the half-spaces of the sides it left out as unseen, and refuses, by name, any
+// other; built for a camera inside, it sealed less and renders.
 TEST(SealedSolids, CameraInsideASealedSolidIsRefused) {
     test::SceneBuilder sb = with_camera_at({0, 3, 8});
     sb.camera.at = {0, 0, -1};  // never along up from the cameras below
@@ -292,7 +343,10 @@ TEST(SealedSolids, CameraInsideASealedSolidIsRefused) {
     };
     Diagnostic d;
     EXPECT_EQ(render_from({0, 3, 8}, mesh.mesh, &d), Status::ok) << d.message;
-    EXPECT_EQ(render_from({-5, 4, 6}, mesh.mesh, &d), Status::ok) << d.message;
+    EXPECT_EQ(render_from({1, 4, 6}, mesh.mesh, &d), Status::ok) << d.message;
+    // Below the box: its bottom's outer side, left out as unseen (nothing lies below).
+    EXPECT_EQ(render_from({0, -3, 5}, mesh.mesh, &d), Status::invalid_argument);
+    EXPECT_NE(std::string(d.message).find("polygon 1"), std::string::npos) << d.message;
     EXPECT_EQ(render_from({0, -0.5f, 0}, mesh.mesh, &d), Status::invalid_argument);
     EXPECT_NE(std::string(d.message).find("closed mesh 0"), std::string::npos) << d.message;
     EXPECT_EQ(render_from({3, 1, 0.5f}, mesh.mesh, &d), Status::invalid_argument);

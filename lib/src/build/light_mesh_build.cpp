@@ -249,7 +249,8 @@ uint64_t sealed_slots(const GridData<S>& g, const SealedSolids<S>& ss, const uin
 }
 
 /// Mask of the stored nodes of brick (bi, bj, bk): minimum surface distance in (eps, r], and
-/// not inside a sealed solid (their count to *sealed).
+/// neither inside a sealed solid nor near only dead sides of primitives (sealed_solids.h;
+/// the nodes left out so are added to *sealed).
 template <class S>
 uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
                     const SealedSolids<S>& ss, int32_t bi, int32_t bj, int32_t bk,
@@ -293,6 +294,7 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     // The class as two masks over the brick's 64 node slots: some primitive within eps
     // (absorbing), some within r. Stored: near and not absorbed.
     uint64_t near = 0, absorbed = 0, valid = 0;
+    uint64_t near_any = 0;  // near some primitive, by a dead side too (counted as sealed)
     alignas(64) S xs[64], ys[64], zs[64], est[64];
     bool have_nodes = false;
     // Primitives already taken (a primitive listed in several cells counts once): a bit per
@@ -324,11 +326,10 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                     }
                     const Prim<S>& p = g.prims[id];
                     if (box_gap2(p.lo, p.hi, blo, bhi) > reach_r * reach_r) continue;
-                    // Opaque spheres and boxes that may hold nodes of the brick, the camera
-                    // outside them, seal those nodes (more than max_solid: fewer sealed).
-                    if (ss.on && n_solid < max_solid && solid_prim(p) &&
-                        box_gap2(p.lo, p.hi, blo, bhi) == S(0) &&
-                        outside_prim(p, ss.camera, ss.margin))
+                    // Sealing spheres and boxes that may hold nodes of the brick seal those
+                    // nodes (more than max_solid: fewer sealed).
+                    if (ss.on && n_solid < max_solid && ss.seals_prim(id) &&
+                        box_gap2(p.lo, p.hi, blo, bhi) == S(0))
                         solid[n_solid++] = id;
                     const bool sphere = p.kind == prim_sphere;
                     if (sphere) {
@@ -362,6 +363,18 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                     }
                     const uint64_t todo = valid & ~absorbed;
                     uint64_t exact = todo, inside_mask = 0;
+                    // Nodes on a dead side of p (sealed_solids.h) cannot use p: p absorbs
+                    // them within eps but does not make them near.
+                    uint64_t live = ~uint64_t(0);
+                    if (const uint8_t dead = planar && ss.on ? ss.dead_sides(id) : 0) {
+                        alignas(64) uint8_t pos[64], neg[64];
+                        for (int nb = 0; nb < 64; ++nb) {
+                            const S side = nrm.x * xs[nb] + nrm.y * ys[nb] + nrm.z * zs[nb] - off;
+                            pos[nb] = uint8_t(side > S(0)), neg[nb] = uint8_t(side < S(0));
+                        }
+                        if (dead & 1) live &= ~pack_bytes(pos);
+                        if (dead & 2) live &= ~pack_bytes(neg);
+                    }
                     if (planar || sphere) {
                         // est: the plane distance (for a planar primitive a lower bound of the
                         // distance, and the distance where the node projects inside a
@@ -408,7 +421,8 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                             settled = inside_mask;
                         }
                         absorbed |= settled & cls.sure_absorbed;
-                        near |= settled & cls.sure_near;
+                        near |= settled & cls.sure_near & live;
+                        near_any |= settled & cls.sure_near;
                         exact = cand & ~(settled & (cls.sure_absorbed | cls.sure_near));
                     }
                     for (; exact; exact &= exact - 1) {
@@ -426,15 +440,14 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                                         ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
                                         : distance_to_prim(g, s, p, node);
                         if (d <= L.eps) absorbed |= bit;
-                        if (d <= L.r) near |= bit;
+                        if (d <= L.r) near_any |= bit, near |= bit & live;
                     }
                 }
             }
-    const uint64_t stored = near & ~absorbed;
-    if (!stored || !ss.on) return stored;
-    const uint64_t in = stored & sealed_slots(g, ss, solid, n_solid, blo, bhi, xs, ys, zs);
-    *sealed += uint64_t(__builtin_popcountll(in));
-    return stored & ~in;
+    uint64_t stored = near & ~absorbed;
+    if (stored && ss.on) stored &= ~sealed_slots(g, ss, solid, n_solid, blo, bhi, xs, ys, zs);
+    *sealed += uint64_t(__builtin_popcountll(near_any & ~absorbed & ~stored));
+    return stored;
 }
 
 /// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
@@ -607,10 +620,20 @@ Status sealed_camera(const SceneDesc& s, const GridData<S>& g, const LightMeshDa
     };
     for (uint32_t k = 0; k < ss.solids; ++k)
         if (!outside_mesh(ss, k, cam)) return inside("closed mesh", k);
+    for (uint32_t f = 0; f < ss.planar; ++f) {
+        const Prim<S>& p = g.prims[ss.planar_id[f]];
+        if (ss.dead[f] && !off_dead_sides(p, ss.dead[f], cam, ss.margin))
+            return fail(diag, Status::invalid_argument,
+                        "light mesh: the camera at (%g, %g, %g) looks at the side of %s %u that "
+                        "the mesh left out as unseen for the camera at (%g, %g, %g): build the "
+                        "mesh for this camera, or with LightMeshParams::seal_solids = false",
+                        double(cam.x), double(cam.y), double(cam.z),
+                        p.kind == prim_polygon ? "polygon" : "triangle", p.source_index,
+                        double(ss.camera.x), double(ss.camera.y), double(ss.camera.z));
+    }
     for (uint32_t id = 0; id < g.prim_count; ++id) {
         const Prim<S>& p = g.prims[id];
-        if (solid_prim(p) && outside_prim(p, ss.camera, ss.margin) &&
-            !outside_prim(p, cam, ss.margin))
+        if (ss.seals_prim(id) && !outside_prim(p, cam, ss.margin))
             return inside(p.kind == prim_sphere ? "sphere" : "box", p.source_index);
     }
     return Status::ok;

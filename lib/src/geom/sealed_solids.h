@@ -1,27 +1,34 @@
-// Sealed solids: opaque closed convex solids with the camera outside, whose inside no ray
-// reaches. SPEC section 3 stores only the nodes a surface point can use; a node inside such a
-// solid serves no shaded point, so the light mesh does not store it.
-//
-// Why no shaded point P can use a node x inside solid C (by a margin):
-// - P on C's surface is reached from outside (the camera is outside, C is opaque, so no ray
-//   refracts into it); its normal, turned to the ray, points out of C, and a convex solid lies
-//   behind each of its tangent planes: x fails step 2.
-// - P anywhere else is outside C (a point inside C is not reached either), so the segment
-//   from P to x enters C and crosses its surface: x fails step 3.
-// The solids: opaque spheres and boxes, and closed convex meshes of opaque polygons and
-// triangles (every edge shared by exactly two faces, with equal end points; all vertices
-// behind every face's plane). The one exception is rounding at a mesh's edges: a ray or
-// segment that passes within rounding of the edge between two faces may slip through both.
-// Spheres and boxes have no such edges (a sphere has none; a box is one primitive). Paper
-// scenes and SPD scenes render the same pictures with and without sealing (SealedSolids
-// tests); LightMeshParams::seal_solids turns it off.
+// Parts of the scene that no ray reaches, whose light-mesh nodes no shaded point can use
+// (SPEC section 3 stores only the nodes a surface point can use), so the light mesh leaves
+// them out:
+// - Sealed solids: opaque spheres and boxes, and closed convex meshes of opaque polygons and
+//   triangles (every edge shared by exactly two faces, with equal end points; every vertex
+//   behind every face's plane), with the camera and the lights outside. No node inside one
+//   is stored. A point P on the solid's surface is reached from outside (the camera is
+//   outside and no ray refracts into an opaque solid), so its normal, turned to the ray,
+//   points out, and a convex solid lies behind each of its tangent planes: the node fails
+//   step 2. Any other P is outside, so the segment from P to the node enters the solid and
+//   crosses its surface: step 3.
+// - Dead sides: a side of a planar primitive's plane whose open half-space holds no part of
+//   any primitive (by bounding boxes), no light and not the camera. A ray reaches a side only
+//   from an origin in its half-space (a straight ray that leaves it never comes back), so no
+//   shaded point lies on a dead side; and a point of a planar primitive sees only nodes in
+//   front of it, on the side its ray came from. A node near only dead sides is not stored.
+// The exception is rounding: where a surface touches a solid (a sphere on a floor slab), a
+// ray's spawn offset can cross the thin gap, start inside the solid and shade a point of its
+// inner side; likewise a ray grazing an edge between two faces may slip through both. Such a
+// point finds no node left and takes shadow rays. With the lights outside the solid both ways
+// see it dark; fig1 with 4 lights at 640x480 has 2 such points of 352184, and every picture of
+// the SealedSolids tests and the demo checks is bit for bit the unsealed mesh's.
+// LightMeshParams::seal_solids turns all of this off.
 //
 // A mesh sealed for one camera serves another only if that camera is outside every solid it
-// sealed: render_rows checks (check_sealed_camera).
+// sealed and out of every dead side's half-space: render_rows checks (check_sealed_camera).
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "geom/grid_data.h"
 #include "lmm/light_mesh.h"
@@ -43,6 +50,31 @@ struct SealedSolids {
     Vec3<S> lo[max_solids], hi[max_solids];  // their bounding boxes
     Vec3<S> n[max_faces];   // face planes, oriented out: n.x - d > 0 outside
     S d[max_faces];
+    // Dead sides of the planar primitives: a side of a plane whose open half-space holds
+    // neither the camera nor any part of a primitive (its bounding box). A ray reaches a side
+    // only from an origin in that half-space (a straight ray that leaves it never comes back),
+    // so no shaded point lies on a dead side, and a node on a dead side of p cannot use p:
+    // a point of p sees nodes in front of it, on the side its ray came from.
+    // Opaque spheres and boxes that seal (ids below max_seal_prims; above, none seal).
+    static constexpr uint32_t max_seal_prims = 4096;
+    uint64_t seals[max_seal_prims / 64] = {};
+    bool seals_prim(uint32_t id) const {
+        return id < max_seal_prims && ((seals[id / 64] >> (id % 64)) & 1u);
+    }
+    uint32_t planar = 0;               // planar primitives listed (0: none analysed)
+    uint32_t planar_id[max_faces];     // their ids, ascending
+    uint8_t dead[max_faces];           // bit 0: side n.x - d > 0 dead, bit 1: side < 0 dead
+
+    /// Dead sides of primitive id (0 when it is not listed).
+    uint8_t dead_sides(uint32_t id) const {
+        uint32_t lo = 0, hi = planar;
+        while (lo < hi) {
+            const uint32_t mid = (lo + hi) / 2;
+            if (planar_id[mid] < id) lo = mid + 1;
+            else hi = mid;
+        }
+        return lo < planar && planar_id[lo] == id ? dead[lo] : uint8_t(0);
+    }
 };
 
 /// Whether point x lies clearly outside an opaque sphere or box primitive (by the margin).
@@ -63,12 +95,40 @@ bool solid_prim(const Prim<S>& p) {
     return (p.kind == prim_sphere || p.kind == prim_box) && p.transmit == S(0);
 }
 
+/// Whether every light of the scene passes `outside` (a light inside a solid would light its
+/// inside nodes; see the contact case at the top).
+template <class S, class F>
+bool lights_pass(const SceneDesc& s, F&& outside) {
+    for (uint32_t li = 0; li < s.light_count; ++li) {
+        const Float3& lp = s.lights[li].position;
+        if (!outside(Vec3<S>(S(lp.x), S(lp.y), S(lp.z)))) return false;
+    }
+    return true;
+}
+
 /// Whether x lies clearly outside sealed mesh k.
 template <class S>
 bool outside_mesh(const SealedSolids<S>& ss, uint32_t k, const Vec3<S>& x) {
     for (uint32_t f = ss.first[k]; f < ss.first[k + 1]; ++f)
         if (dot(ss.n[f], x) - ss.d[f] > ss.margin) return true;
     return false;
+}
+
+/// The plane of planar primitive p: unit normal and offset (n.x = d on the plane).
+template <class S>
+void plane_of(const Prim<S>& p, Vec3<S>* n, S* d) {
+    *n = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
+    *d = p.kind == prim_polygon ? p.b.x : dot(*n, p.a);
+}
+
+/// Whether x lies clearly out of the half-spaces of planar primitive p's dead sides.
+template <class S>
+bool off_dead_sides(const Prim<S>& p, uint8_t dead, const Vec3<S>& x, S m) {
+    Vec3<S> n;
+    S d;
+    plane_of(p, &n, &d);
+    const S v = dot(n, x) - d;
+    return !((dead & 1) && v > -m) && !((dead & 2) && v < m);
 }
 
 /// The vertices of face prim p (a polygon or triangle) from the scene's arrays.
@@ -89,6 +149,46 @@ inline bool same_point(const Float3& a, const Float3& b) {
     return a.x == b.x && a.y == b.y && a.z == b.z;
 }
 
+/// Fills the dead sides (SealedSolids::dead) of the planar primitives face[0 .. nf) (ids
+/// ascending): every side's half-space against the camera and every primitive's bounding box,
+/// which may touch the plane but not cross it by more than the margin. Skipped (nothing dead)
+/// when that would take more than about 2^20 box tests.
+template <class S>
+void find_dead_sides(const SceneDesc& s, const GridData<S>& g, const uint32_t* face, int nf,
+                     SealedSolids<S>* ss) {
+    if (uint64_t(nf) * g.prim_count > (uint64_t(1) << 20)) return;
+    const S m = ss->margin;
+    for (int f = 0; f < nf; ++f) {
+        Vec3<S> n;
+        S d;
+        plane_of(g.prims[face[f]], &n, &d);
+        // Highest and lowest n.x - d over every other primitive's box, and the camera's.
+        S top = -std::numeric_limits<S>::infinity(), bottom = std::numeric_limits<S>::infinity();
+        for (uint32_t id = 0; id < g.prim_count; ++id) {
+            if (id == face[f]) continue;
+            const Prim<S>& q = g.prims[id];
+            const Vec3<S> c = (q.lo + q.hi) * S(0.5), e = (q.hi - q.lo) * S(0.5);
+            const S mid = dot(n, c) - d,
+                    reach = std::fabs(n.x) * e.x + std::fabs(n.y) * e.y + std::fabs(n.z) * e.z;
+            top = std::max(top, mid + reach), bottom = std::min(bottom, mid - reach);
+        }
+        // The lights too, though no ray starts at a light: a point that rounding puts on a
+        // dead side (sealed_solids.h, the contact case) then sees the dark side of p either
+        // way, by its nodes or by shadow rays.
+        for (uint32_t li = 0; li < s.light_count; ++li) {
+            const Float3& lp = s.lights[li].position;
+            const S v = dot(n, Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - d;
+            top = std::max(top, v), bottom = std::min(bottom, v);
+        }
+        const S cam = dot(n, ss->camera) - d;
+        uint8_t dead = 0;
+        if (top <= m && cam < -m) dead |= 1;     // nothing above the plane
+        if (bottom >= -m && cam > m) dead |= 2;  // nothing below
+        ss->planar_id[ss->planar] = face[f];
+        ss->dead[ss->planar++] = dead;
+    }
+}
+
 /// The sealed solids of the scene for its camera: finds the closed convex opaque meshes
 /// (spheres and boxes are judged per primitive, by solid_prim and outside_prim).
 template <class S>
@@ -99,7 +199,13 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
     ss.camera = Vec3<S>(S(s.camera.from.x), S(s.camera.from.y), S(s.camera.from.z));
     ss.margin = eps + S(1e-5) * g.extent;
     if (!on) return ss;
-    uint32_t face[SS::max_faces];
+    for (uint32_t id = 0; id < std::min(g.prim_count, SS::max_seal_prims); ++id) {
+        const Prim<S>& p = g.prims[id];
+        auto outside = [&](const Vec3<S>& x) { return outside_prim(p, x, ss.margin); };
+        if (solid_prim(p) && outside(ss.camera) && lights_pass<S>(s, outside))
+            ss.seals[id / 64] |= uint64_t(1) << (id % 64);
+    }
+    uint32_t face[SS::max_faces] = {};
     int nf = 0;
     for (uint32_t id = 0; id < g.prim_count; ++id) {
         const uint32_t kind = g.prims[id].kind;
@@ -107,6 +213,7 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         if (nf == SS::max_faces) return ss;
         face[nf++] = id;
     }
+    find_dead_sides(s, g, face, nf, &ss);
     const Float3* fv[SS::max_faces][SS::max_face_vertices];
     int nv[SS::max_faces];
     for (int f = 0; f < nf; ++f)
@@ -159,8 +266,9 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         Vec3<S> lo = c, hi = c;
         for (int t = 0; t < nm && ok; ++t) {
             const Prim<S>& p = g.prims[face[members[t]]];
-            Vec3<S> n = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
-            S d = p.kind == prim_polygon ? p.b.x : dot(n, p.a);
+            Vec3<S> n;
+            S d;
+            plane_of(p, &n, &d);
             const S side = dot(n, c) - d;
             if (std::fabs(side) <= tol) ok = false;
             if (side > S(0)) n = -n, d = -d;
@@ -177,8 +285,9 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         if (!ok) continue;
         ss.first[ss.solids + 1] = base + uint32_t(nm);
         ss.lo[ss.solids] = lo, ss.hi[ss.solids] = hi;
-        // Kept only when the camera is clearly outside.
-        if (outside_mesh(ss, ss.solids, ss.camera)) ++ss.solids;
+        // Kept only when the camera and the lights are clearly outside.
+        auto outside = [&](const Vec3<S>& x) { return outside_mesh(ss, ss.solids, x); };
+        if (outside(ss.camera) && lights_pass<S>(s, outside)) ++ss.solids;
     }
     return ss;
 }
