@@ -21,8 +21,8 @@ namespace {
 const char* usage =
     "usage: lmm-demo SCENE.nff [--method rrta|lmm] [--h H] [--ki K] [--width W --height H]\n"
     "                [--spd] [--ambient A] [--path reference|simd] [--threads N]\n"
-    "                [--out PREFIX] [--stats] [--literal] [--no-seal] [--quiet]\n"
-    "                [--light-radius R [--light-samples N]]\n"
+    "                [--out PREFIX] [--stats] [--literal] [--no-seal] [--cull-unseen]\n"
+    "                [--quiet] [--light-radius R [--light-samples N]]\n"
     "  --method   rrta: Whitted ray tracing with shadow rays; lmm: light meshes (default)\n"
     "  --h        light mesh step in scene units (default 0.15)\n"
     "  --ki       interpolation factor, radius r = ki * h, in (0, 4] (default 2)\n"
@@ -35,6 +35,7 @@ const char* usage =
     "  --stats    print one JSON line of ray statistics and timings\n"
     "  --literal  LMM without its exact shortcuts (same picture, slower)\n"
     "  --no-seal  store the light-mesh nodes inside opaque closed solids too (same picture)\n"
+    "  --cull-unseen  leave out the nodes near only sides no ray reaches (same picture)\n"
     "  --light-radius  RRTA with spherical area lights of radius R (scene units) instead of\n"
     "             point lights: soft shadows by N shadow rays per light per point\n"
     "  --light-samples N  shadow rays per light per point, 1..65536 (default 64)\n";
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
             else if (a == "--stats") stats = true;
             else if (a == "--literal") opt.lmm_shortcuts = false;
             else if (a == "--no-seal") opt.seal_solids = false;
+            else if (a == "--cull-unseen") opt.cull_unseen_sides = true;
             else if (a == "--quiet") quiet = true;
             else if (!a.empty() && a[0] == '-') {
                 std::fprintf(stderr, "lmm-demo: unknown option '%s'\n%s", a.c_str(), usage);

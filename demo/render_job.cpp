@@ -136,6 +136,7 @@ bool prepare(const SceneDesc& scene, const JobOptions& opt, Prepared* out, std::
     lp.h = opt.h;
     lp.ki = opt.ki;
     lp.seal_solids = opt.seal_solids;
+    lp.cull_unseen_sides = opt.cull_unseen_sides;
     // The block kept from an earlier build is tried first: init makes the node set walk once
     // and, when the block is too small (or empty), reports the size it needs, so only growth
     // costs a second walk (the size query light_mesh_required_bytes makes that same walk).

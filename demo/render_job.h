@@ -33,7 +33,8 @@ struct JobOptions {
     float h = 0.15f, ki = 2.0f, ambient = 0.05f;
     bool spd = false;
     bool lmm_shortcuts = true;
-    bool seal_solids = true;  // LightMeshParams::seal_solids
+    bool seal_solids = true;         // LightMeshParams::seal_solids
+    bool cull_unseen_sides = false;  // LightMeshParams::cull_unseen_sides
     uint32_t max_depth = 5;
     float light_radius = 0.0f;   // area lights (RRTA): sphere radius and shadow rays per
     uint32_t light_samples = 0;  // light per point; 0 = point lights (RenderParams)

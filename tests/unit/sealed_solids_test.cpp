@@ -50,7 +50,7 @@ Found sealed_meshes(const test::SceneBuilder& sb) {
     test::BuiltGrid g;
     EXPECT_TRUE(test::build_grid(sb.desc(), Precision::f32, &g));
     const auto& gd = detail::grid_data<float>(g.grid.data);
-    const auto ss = detail::find_sealed_solids<float>(sb.desc(), gd, true, 1e-4f);
+    const auto ss = detail::find_sealed_solids<float>(sb.desc(), gd, true, false, 1e-4f);
     return {ss.solids, ss.first[ss.solids]};
 }
 
@@ -171,11 +171,12 @@ bool on_dead_side(const SceneDesc& sc, const detail::GridData<double>& g, uint32
 }
 
 // On fig1 and fig5 (floor slab of 6 quads, opaque spheres) the sealed mesh stores every node
-// of the unsealed one but those that no shaded point can use, at least a third fewer: each
-// node it leaves out lies clearly inside a solid or, for every primitive within r of it (by
-// brute force over the primitives), on a dead side of a planar one (both judged here by their
-// own formulas).
+// of the unsealed one but those that no shaded point can use, at least a quarter fewer (a
+// third with unseen sides culled): each node it leaves out lies clearly inside a solid or,
+// with culling, for every primitive within r of it (by brute force over the primitives), on
+// an unseen side of a planar one (both judged here by their own formulas).
 TEST(SealedSolids, LeaveOutOnlyNodesNoRayReaches) {
+    for (const bool cull : {false, true})
     for (const char* name : {"fig1.nff", "fig5.nff"}) {
         nff::NffScene nff;
         ASSERT_TRUE(test::load_scene(name, &nff));
@@ -184,13 +185,15 @@ TEST(SealedSolids, LeaveOutOnlyNodesNoRayReaches) {
         ASSERT_TRUE(test::build_grid(sc, Precision::f64, &g));
         const auto& gd = detail::grid_data<double>(g.grid.data);
         test::BuiltMesh sealed, open;
-        ASSERT_TRUE(test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::reference, &sealed, true));
+        ASSERT_TRUE(
+            test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::reference, &sealed, true, cull));
         ASSERT_TRUE(test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::reference, &open, false));
         const auto& ms = detail::light_mesh_data<double>(sealed.mesh.data);
         const auto& mo = detail::light_mesh_data<double>(open.mesh.data);
         EXPECT_EQ(open.mesh.sealed_nodes, 0u);
         EXPECT_EQ(sealed.mesh.stored_nodes + sealed.mesh.sealed_nodes, open.mesh.stored_nodes);
-        EXPECT_LT(3 * sealed.mesh.stored_nodes, 2 * open.mesh.stored_nodes) << name;
+        if (cull) EXPECT_LT(3 * sealed.mesh.stored_nodes, 2 * open.mesh.stored_nodes) << name;
+        else EXPECT_LT(4 * sealed.mesh.stored_nodes, 3 * open.mesh.stored_nodes) << name;
         const std::vector<uint64_t> ks = stored_keys(ms), ko = stored_keys(mo);
         EXPECT_TRUE(std::includes(ko.begin(), ko.end(), ks.begin(), ks.end())) << name;
         std::vector<uint64_t> gone;
@@ -220,23 +223,25 @@ TEST(SealedSolids, LeaveOutOnlyNodesNoRayReaches) {
             dead += all_dead;
         }
         EXPECT_GT(inside, 0u) << name;
-        EXPECT_GT(dead, 0u) << name;
+        if (cull) EXPECT_GT(dead, 0u) << name;
+        else EXPECT_EQ(dead, 0u) << name;
         // And no node kept lies deep inside.
         for (uint64_t key : ks)
             EXPECT_GT(inside_depth(sc, at(key)), -2 * margin) << name << ": kept inside";
-        std::printf("%s h=0.15: %llu nodes stored, %zu left out inside solids, %zu by dead "
-                    "sides (of %llu)\n",
-                    name, (unsigned long long)sealed.mesh.stored_nodes, inside, dead,
+        std::printf("%s h=0.15%s: %llu nodes stored, %zu left out inside solids, %zu by "
+                    "unseen sides (of %llu)\n",
+                    name, cull ? " culled" : "", (unsigned long long)sealed.mesh.stored_nodes,
+                    inside, dead,
                     (unsigned long long)open.mesh.stored_nodes);
     }
 }
 
-host::JobOptions job(Path path, bool seal, float h = 0.15f, float ki = 2.0f) {
+host::JobOptions job(Path path, bool cull, float h = 0.15f, float ki = 2.0f) {
     host::JobOptions o;
     o.method = Method::lmm;
     o.path = path;
     o.h = h, o.ki = ki;
-    o.seal_solids = seal;
+    o.cull_unseen_sides = cull;
     o.threads = 2;
     return o;
 }
@@ -249,7 +254,7 @@ void expect_same_picture(const SceneDesc& sc, const host::JobOptions& base,
     host::JobOptions o = base;
     o.seal_solids = true;
     ASSERT_TRUE(host::run(sc, o, &ps, &fs, &err)) << name << ": " << err;
-    o.seal_solids = false;
+    o.seal_solids = false, o.cull_unseen_sides = false;
     ASSERT_TRUE(host::run(sc, o, &po, &fo, &err)) << name << ": " << err;
     ASSERT_EQ(fs.rgb.size(), fo.rgb.size());
     size_t differ = 0;
@@ -265,22 +270,24 @@ void expect_same_picture(const SceneDesc& sc, const host::JobOptions& base,
                     (unsigned long long)fo.stats.lmm_fallbacks);
 }
 
-// Bit for bit the pictures of the unsealed mesh: the paper scenes (also with 4 lights, at
-// h = 0.05 and 0.3, kI = 1 and 3, and on the reference path), the SPD scenes, and the box
-// and tetrahedron above with a sphere inside the box poking out.
+// Bit for bit the pictures of the unsealed mesh, with unseen sides culled or not: the paper
+// scenes (also with 4 lights, at h = 0.05 and 0.3, kI = 1 and 3, and on the reference path),
+// the SPD scenes, and the box and tetrahedron above with a sphere and a box poking out of
+// the box.
 TEST(SealedSolids, PicturesAreThoseOfTheUnsealedMesh) {
+    for (const bool cull : {false, true})
     for (const char* name : {"fig1.nff", "fig5.nff"}) {
         nff::NffScene nff;
         ASSERT_TRUE(test::load_scene(name, &nff));
         nff.camera.width = 160, nff.camera.height = 120;
-        expect_same_picture(nff.desc(), job(Path::simd, true), name);
-        expect_same_picture(nff.desc(), job(Path::simd, true, 0.05f), std::string(name) + " h 0.05");
-        expect_same_picture(nff.desc(), job(Path::simd, true, 0.3f), std::string(name) + " h 0.3");
-        expect_same_picture(nff.desc(), job(Path::simd, true, 0.15f, 1.0f), std::string(name) + " kI 1");
-        expect_same_picture(nff.desc(), job(Path::simd, true, 0.15f, 3.0f), std::string(name) + " kI 3");
+        expect_same_picture(nff.desc(), job(Path::simd, cull), name);
+        expect_same_picture(nff.desc(), job(Path::simd, cull, 0.05f), std::string(name) + " h 0.05");
+        expect_same_picture(nff.desc(), job(Path::simd, cull, 0.3f), std::string(name) + " h 0.3");
+        expect_same_picture(nff.desc(), job(Path::simd, cull, 0.15f, 1.0f), std::string(name) + " kI 1");
+        expect_same_picture(nff.desc(), job(Path::simd, cull, 0.15f, 3.0f), std::string(name) + " kI 3");
         nff::NffScene small = nff;
         small.camera.width = 80, small.camera.height = 60;
-        expect_same_picture(small.desc(), job(Path::reference, true), std::string(name) + " reference");
+        expect_same_picture(small.desc(), job(Path::reference, cull), std::string(name) + " reference");
         const PointLight l = nff.lights.at(0);
         nff.lights.clear();
         for (int k = 0; k < 4; ++k) {
@@ -289,13 +296,14 @@ TEST(SealedSolids, PicturesAreThoseOfTheUnsealedMesh) {
                                    l.position.z + 3 * std::sin(a)},
                                   {0.3f, 0.3f, 0.3f}});
         }
-        expect_same_picture(nff.desc(), job(Path::simd, true), std::string(name) + " 4 lights");
+        expect_same_picture(nff.desc(), job(Path::simd, cull), std::string(name) + " 4 lights");
     }
+    for (const bool cull : {false, true})
     for (const char* name : {"balls.nff", "gears.nff", "tetra.nff"}) {
         nff::NffScene nff;
         ASSERT_TRUE(test::load_scene(name, &nff));
         nff.camera.width = 96, nff.camera.height = 96;
-        expect_same_picture(nff.desc(), job(Path::simd, true), name);
+        expect_same_picture(nff.desc(), job(Path::simd, cull), name);
     }
     test::SceneBuilder sb = with_camera_at({1, 3, 8});
     const uint32_t m = sb.material(0.8f, 0.2f), red = sb.material(0.7f, 0.3f, 0, 1, {1, 0.2f, 0.2f});
@@ -307,19 +315,20 @@ TEST(SealedSolids, PicturesAreThoseOfTheUnsealedMesh) {
     sb.box({-1.5f, -0.5f, -1.5f}, {-0.5f, 0.6f, -0.5f}, red);
     sb.light({-3, 5, 3}), sb.light({3, 4, 2}, {0.5f, 0.5f, 0.5f});
     sb.camera.width = 96, sb.camera.height = 72;
+    for (const bool cull : {false, true})
     for (Path path : {Path::simd, Path::reference}) {
         host::Prepared p;
         host::Frame f;
         std::string err;
-        ASSERT_TRUE(host::run(sb.desc(), job(path, true), &p, &f, &err)) << err;
+        ASSERT_TRUE(host::run(sb.desc(), job(path, cull), &p, &f, &err)) << err;
         EXPECT_GT(p.mesh.sealed_nodes, 0u);
-        expect_same_picture(sb.desc(), job(path, true), path == Path::simd ? "box simd" : "box ref");
+        expect_same_picture(sb.desc(), job(path, cull), path == Path::simd ? "box simd" : "box ref");
     }
 }
 
 // A mesh built for a camera outside the box serves any camera outside every solid it sealed
-// and out of the half-spaces of the sides it left out as unseen, and refuses, by name, any
-// other; built for a camera inside, it sealed less and renders.
+// (and, with unseen sides culled, out of their half-spaces), and refuses, by name, any other;
+// built for a camera inside, it sealed less and renders.
 TEST(SealedSolids, CameraInsideASealedSolidIsRefused) {
     test::SceneBuilder sb = with_camera_at({0, 3, 8});
     sb.camera.at = {0, 0, -1};  // never along up from the cameras below
@@ -344,8 +353,14 @@ TEST(SealedSolids, CameraInsideASealedSolidIsRefused) {
     Diagnostic d;
     EXPECT_EQ(render_from({0, 3, 8}, mesh.mesh, &d), Status::ok) << d.message;
     EXPECT_EQ(render_from({1, 4, 6}, mesh.mesh, &d), Status::ok) << d.message;
-    // Below the box: its bottom's outer side, left out as unseen (nothing lies below).
-    EXPECT_EQ(render_from({0, -3, 5}, mesh.mesh, &d), Status::invalid_argument);
+    // Below the box: sealing alone leaves the bottom's outer side its nodes; with unseen
+    // sides culled they are left out (nothing lies below) and that camera is refused.
+    EXPECT_EQ(render_from({0, -3, 5}, mesh.mesh, &d), Status::ok) << d.message;
+    test::BuiltMesh culled;
+    ASSERT_TRUE(test::build_mesh(sc, g.grid, 0.15f, 2.0f, Path::simd, &culled, true, true));
+    EXPECT_GT(culled.mesh.sealed_nodes, mesh.mesh.sealed_nodes);
+    EXPECT_EQ(render_from({1, 4, 6}, culled.mesh, &d), Status::ok) << d.message;
+    EXPECT_EQ(render_from({0, -3, 5}, culled.mesh, &d), Status::invalid_argument);
     EXPECT_NE(std::string(d.message).find("polygon 1"), std::string::npos) << d.message;
     EXPECT_EQ(render_from({0, -0.5f, 0}, mesh.mesh, &d), Status::invalid_argument);
     EXPECT_NE(std::string(d.message).find("closed mesh 0"), std::string::npos) << d.message;

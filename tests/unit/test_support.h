@@ -139,10 +139,11 @@ struct BuiltMesh {
 };
 
 inline ::testing::AssertionResult build_mesh(const SceneDesc& s, const Grid& g, float h, float ki,
-                                             Path path, BuiltMesh* out, bool seal = true) {
+                                             Path path, BuiltMesh* out, bool seal = true,
+                                             bool cull_unseen = false) {
     LightMeshParams lp;
     lp.h = h, lp.ki = ki;
-    lp.seal_solids = seal;
+    lp.seal_solids = seal, lp.cull_unseen_sides = cull_unseen;
     size_t bytes = 0;
     Diagnostic d;
     Status st = light_mesh_required_bytes(s, g, lp, &bytes, &d);

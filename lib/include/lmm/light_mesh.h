@@ -37,6 +37,12 @@ struct LightMeshParams {
     // shaded point can use them. The pictures stay the same; a render with a camera inside
     // such a solid fails until the mesh is built for it (see render_rows).
     bool seal_solids = true;
+    // Also leave out the nodes near only an unseen side of a planar primitive: a side whose
+    // half-space holds no primitive, light or camera, so that no ray can reach it (the
+    // underside of a floor with nothing below). Same pictures, fewer nodes; but a render from
+    // a camera in such a half-space fails until the mesh is built for it, so this suits a
+    // mesh built for every frame rather than one reused along a camera path.
+    bool cull_unseen_sides = false;
 };
 
 /// Largest kI: the candidate nodes of a point are at most (2 kI + 1)^3.
@@ -49,7 +55,8 @@ struct LightMesh {
     uint32_t light_count = 0;
     uint32_t brick_count = 0;      // bricks that hold stored nodes
     uint64_t stored_nodes = 0;
-    uint64_t sealed_nodes = 0;     // nodes within r of a surface left out inside sealed solids
+    uint64_t sealed_nodes = 0;     // nodes within r of a surface left out as unreached
+                                   // (inside sealed solids, near only unseen sides)
     uint64_t dense_nodes = 0;      // dims[0] * dims[1] * dims[2]
     size_t bytes = 0;              // memory in use
     size_t dense_bytes = 0;        // dense_nodes * light_count: a full lattice of bytes

@@ -493,7 +493,7 @@ Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
     const GridData<S>& g = grid_data<S>(grid.data);
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
-    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, L.eps);
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
     for_each_brick(g, s, L, ss, &sealed, [&](int32_t, int32_t, int32_t, uint64_t m) {
         ++bricks;
@@ -522,7 +522,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     };
     const size_t front = layout(L, s.light_count, 0, 0).total;
     char* base = static_cast<char*>(mem);
-    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, L.eps);
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
     bool room = mem != nullptr;
     for_each_brick(g, s, L, ss, &sealed, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {

@@ -9,8 +9,9 @@
 //   points out, and a convex solid lies behind each of its tangent planes: the node fails
 //   step 2. Any other P is outside, so the segment from P to the node enters the solid and
 //   crosses its surface: step 3.
-// - Dead sides: a side of a planar primitive's plane whose open half-space holds no part of
-//   any primitive (by bounding boxes), no light and not the camera. A ray reaches a side only
+// - Dead sides (only with LightMeshParams::cull_unseen_sides): a side of a planar primitive's
+//   plane whose open half-space holds no part of any primitive (by bounding boxes), no light
+//   and not the camera. A ray reaches a side only
 //   from an origin in its half-space (a straight ray that leaves it never comes back), so no
 //   shaded point lies on a dead side; and a point of a planar primitive sees only nodes in
 //   front of it, on the side its ray came from. A node near only dead sides is not stored.
@@ -20,7 +21,9 @@
 // point finds no node left and takes shadow rays. With the lights outside the solid both ways
 // see it dark; fig1 with 4 lights at 640x480 has 2 such points of 352184, and every picture of
 // the SealedSolids tests and the demo checks is bit for bit the unsealed mesh's.
-// LightMeshParams::seal_solids turns all of this off.
+// LightMeshParams::seal_solids turns all of this off. Dead sides depend on where the camera
+// is far more than solids do (an orbit around fig1 passes through the half-spaces behind its
+// floor's sides), so they are off unless asked for: they suit a mesh built for every frame.
 //
 // A mesh sealed for one camera serves another only if that camera is outside every solid it
 // sealed and out of every dead side's half-space: render_rows checks (check_sealed_camera).
@@ -192,7 +195,8 @@ void find_dead_sides(const SceneDesc& s, const GridData<S>& g, const uint32_t* f
 /// The sealed solids of the scene for its camera: finds the closed convex opaque meshes
 /// (spheres and boxes are judged per primitive, by solid_prim and outside_prim).
 template <class S>
-SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, bool on, S eps) {
+SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, bool on,
+                                   bool dead_sides, S eps) {
     using SS = SealedSolids<S>;
     SS ss;
     ss.on = on;
@@ -213,7 +217,7 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         if (nf == SS::max_faces) return ss;
         face[nf++] = id;
     }
-    find_dead_sides(s, g, face, nf, &ss);
+    if (dead_sides) find_dead_sides(s, g, face, nf, &ss);
     const Float3* fv[SS::max_faces][SS::max_face_vertices];
     int nv[SS::max_faces];
     for (int f = 0; f < nf; ++f)
