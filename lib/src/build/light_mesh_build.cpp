@@ -585,7 +585,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->q = q;
     d->cert_state = cert_state;
     d->cert_bits = cert_bits;
-    d->sealed = ss;
+    std::memcpy(static_cast<void*>(&d->sealed), &ss, sizeof ss);  // with its zero padding
 
     LightMesh r;
     r.data = d;
@@ -607,35 +607,35 @@ template <class S>
 Status sealed_camera(const SceneDesc& s, const GridData<S>& g, const LightMeshData<S>& lm,
                      Diagnostic* diag) {
     const SealedSolids<S>& ss = lm.sealed;
+    if (!ss.on) return Status::ok;
     const Vec3<S> cam(S(s.camera.from.x), S(s.camera.from.y), S(s.camera.from.z));
-    if (!ss.on || (cam.x == ss.camera.x && cam.y == ss.camera.y && cam.z == ss.camera.z))
-        return Status::ok;
-    auto inside = [&](const char* what, uint32_t index) {
+    auto refuse = [&](const char* what, const char* kind, uint32_t index) {
         return fail(diag, Status::invalid_argument,
-                    "light mesh: the camera at (%g, %g, %g) is not outside %s %u, whose inside "
-                    "the mesh left out for the camera at (%g, %g, %g): build the mesh for this "
-                    "camera, or with LightMeshParams::seal_solids = false",
-                    double(cam.x), double(cam.y), double(cam.z), what, index,
-                    double(ss.camera.x), double(ss.camera.y), double(ss.camera.z));
+                    "light mesh: the camera at (%g, %g, %g) is %s %s %u, which the mesh left "
+                    "out as unreached: build the mesh for this camera, or with "
+                    "LightMeshParams::seal_solids = false",
+                    double(cam.x), double(cam.y), double(cam.z), what, kind, index);
     };
-    for (uint32_t k = 0; k < ss.solids; ++k)
-        if (!outside_mesh(ss, k, cam)) return inside("closed mesh", k);
     for (uint32_t f = 0; f < ss.planar; ++f) {
         const Prim<S>& p = g.prims[ss.planar_id[f]];
         if (ss.dead[f] && !off_dead_sides(p, ss.dead[f], cam, ss.margin))
-            return fail(diag, Status::invalid_argument,
-                        "light mesh: the camera at (%g, %g, %g) looks at the side of %s %u that "
-                        "the mesh left out as unseen for the camera at (%g, %g, %g): build the "
-                        "mesh for this camera, or with LightMeshParams::seal_solids = false",
-                        double(cam.x), double(cam.y), double(cam.z),
-                        p.kind == prim_polygon ? "polygon" : "triangle", p.source_index,
-                        double(ss.camera.x), double(ss.camera.y), double(ss.camera.z));
+            return refuse("on the unseen side of", p.kind == prim_polygon ? "polygon" : "triangle",
+                          p.source_index);
     }
-    for (uint32_t id = 0; id < g.prim_count; ++id) {
-        const Prim<S>& p = g.prims[id];
-        if (ss.seals_prim(id) && !outside_prim(p, cam, ss.margin))
-            return inside(p.kind == prim_sphere ? "sphere" : "box", p.source_index);
-    }
+    const bool in_box = ss.any_sealed && cam.x >= ss.sealed_lo.x && cam.y >= ss.sealed_lo.y &&
+                        cam.z >= ss.sealed_lo.z && cam.x <= ss.sealed_hi.x &&
+                        cam.y <= ss.sealed_hi.y && cam.z <= ss.sealed_hi.z;
+    if (!in_box) return Status::ok;
+    for (uint32_t k = 0; k < ss.solids; ++k)
+        if (!outside_mesh(ss, k, cam)) return refuse("not outside", "closed mesh", k);
+    for (uint32_t w = 0; w < SealedSolids<S>::max_seal_prims / 64; ++w)
+        for (uint64_t b = ss.seals[w]; b; b &= b - 1) {
+            const uint32_t id = w * 64 + uint32_t(__builtin_ctzll(b));
+            const Prim<S>& p = g.prims[id];
+            if (!outside_prim(p, cam, ss.margin))
+                return refuse("not outside", p.kind == prim_sphere ? "sphere" : "box",
+                              p.source_index);
+        }
     return Status::ok;
 }
 

@@ -31,6 +31,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "geom/grid_data.h"
@@ -46,7 +47,11 @@ struct SealedSolids {
     // node set (it compares every edge with every other). Spheres and boxes seal in any scene.
     static constexpr int max_faces = 64, max_face_vertices = 16, max_solids = 16;
     bool on = false;        // sealing asked for
-    Vec3<S> camera{S(0), S(0), S(0)};  // the eye it was done for
+    // A box around every sealed solid (grown by the margin): a camera outside it is outside
+    // them all. The mesh does not record the camera it was built for, so that its bytes are
+    // the same for every camera outside the solids (lmm-scaling checks them).
+    Vec3<S> sealed_lo{S(0), S(0), S(0)}, sealed_hi{S(0), S(0), S(0)};
+    bool any_sealed = false;
     S margin = S(0);        // inside or outside by more than this
     uint32_t solids = 0;    // sealed meshes
     uint32_t first[max_solids + 1] = {};  // planes of mesh k: [first[k], first[k + 1])
@@ -67,6 +72,13 @@ struct SealedSolids {
     uint32_t planar = 0;               // planar primitives listed (0: none analysed)
     uint32_t planar_id[max_faces];     // their ids, ascending
     uint8_t dead[max_faces];           // bit 0: side n.x - d > 0 dead, bit 1: side < 0 dead
+
+    void add_to_box(const Vec3<S>& lo, const Vec3<S>& hi) {
+        const Vec3<S> m3(margin, margin, margin);
+        sealed_lo = any_sealed ? vmin(sealed_lo, lo - m3) : lo - m3;
+        sealed_hi = any_sealed ? vmax(sealed_hi, hi + m3) : hi + m3;
+        any_sealed = true;
+    }
 
     /// Dead sides of primitive id (0 when it is not listed).
     uint8_t dead_sides(uint32_t id) const {
@@ -158,7 +170,7 @@ inline bool same_point(const Float3& a, const Float3& b) {
 /// when that would take more than about 2^20 box tests.
 template <class S>
 void find_dead_sides(const SceneDesc& s, const GridData<S>& g, const uint32_t* face, int nf,
-                     SealedSolids<S>* ss) {
+                     const Vec3<S>& camera, SealedSolids<S>* ss) {
     if (uint64_t(nf) * g.prim_count > (uint64_t(1) << 20)) return;
     const S m = ss->margin;
     for (int f = 0; f < nf; ++f) {
@@ -183,7 +195,7 @@ void find_dead_sides(const SceneDesc& s, const GridData<S>& g, const uint32_t* f
             const S v = dot(n, Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - d;
             top = std::max(top, v), bottom = std::min(bottom, v);
         }
-        const S cam = dot(n, ss->camera) - d;
+        const S cam = dot(n, camera) - d;
         uint8_t dead = 0;
         if (top <= m && cam < -m) dead |= 1;     // nothing above the plane
         if (bottom >= -m && cam > m) dead |= 2;  // nothing below
@@ -199,15 +211,19 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
                                    bool dead_sides, S eps) {
     using SS = SealedSolids<S>;
     SS ss;
+    // Every byte defined, padding too: the mesh's bytes must not depend on the stack.
+    std::memset(static_cast<void*>(&ss), 0, sizeof ss);
     ss.on = on;
-    ss.camera = Vec3<S>(S(s.camera.from.x), S(s.camera.from.y), S(s.camera.from.z));
+    const Vec3<S> camera(S(s.camera.from.x), S(s.camera.from.y), S(s.camera.from.z));
     ss.margin = eps + S(1e-5) * g.extent;
     if (!on) return ss;
     for (uint32_t id = 0; id < std::min(g.prim_count, SS::max_seal_prims); ++id) {
         const Prim<S>& p = g.prims[id];
         auto outside = [&](const Vec3<S>& x) { return outside_prim(p, x, ss.margin); };
-        if (solid_prim(p) && outside(ss.camera) && lights_pass<S>(s, outside))
+        if (solid_prim(p) && outside(camera) && lights_pass<S>(s, outside)) {
             ss.seals[id / 64] |= uint64_t(1) << (id % 64);
+            ss.add_to_box(p.lo, p.hi);
+        }
     }
     uint32_t face[SS::max_faces] = {};
     int nf = 0;
@@ -217,7 +233,7 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         if (nf == SS::max_faces) return ss;
         face[nf++] = id;
     }
-    if (dead_sides) find_dead_sides(s, g, face, nf, &ss);
+    if (dead_sides) find_dead_sides(s, g, face, nf, camera, &ss);
     const Float3* fv[SS::max_faces][SS::max_face_vertices];
     int nv[SS::max_faces];
     for (int f = 0; f < nf; ++f)
@@ -291,13 +307,14 @@ SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, boo
         ss.lo[ss.solids] = lo, ss.hi[ss.solids] = hi;
         // Kept only when the camera and the lights are clearly outside.
         auto outside = [&](const Vec3<S>& x) { return outside_mesh(ss, ss.solids, x); };
-        if (outside(ss.camera) && lights_pass<S>(s, outside)) ++ss.solids;
+        if (outside(camera) && lights_pass<S>(s, outside)) ss.add_to_box(lo, hi), ++ss.solids;
     }
     return ss;
 }
 
-/// Whether the scene's camera may render with `mesh`: outside every solid the mesh sealed
-/// (invalid_argument naming the solid otherwise). Costs O(primitives) when the camera moved.
+/// Whether the scene's camera may render with `mesh`: outside every solid the mesh sealed and
+/// out of every dead side's half-space (invalid_argument naming the solid or side otherwise).
+/// O(1) for a camera outside the box of the sealed solids, else O(sealed primitives).
 Status check_sealed_camera(const SceneDesc& s, const Grid& grid, const LightMesh& mesh,
                            Diagnostic* diag);
 
