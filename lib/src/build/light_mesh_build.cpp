@@ -450,16 +450,65 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     return stored;
 }
 
-/// Walks every brick in storage order, calling f(bi, bj, bk, mask) for non-empty ones.
+/// Sets in `cand` (a bit per brick, dense order, zeroed) every brick that some primitive's
+/// bounding box, grown by r and a margin, meets: only those can hold stored nodes (a node
+/// within r of a primitive lies in its grown box). Most of a lattice's bricks are empty, and
+/// brick_mask costs more to find that out than this costs per primitive.
+template <class S>
+void mark_candidate_bricks(const GridData<S>& g, const Lattice<S>& L, uint64_t* cand) {
+    const S grow = L.r * S(1.01) + S(1e-4) * g.extent;
+    const uint64_t row_len = uint64_t(L.bdims[0]);
+    for (uint32_t id = 0; id < g.prim_count; ++id) {
+        const Prim<S>& p = g.prims[id];
+        int32_t b0[3], b1[3];
+        bool empty = false;
+        for (int a = 0; a < 3; ++a) {
+            // Node indices of the grown box, one more on each side for rounding, clamped.
+            const S top = S(L.dims[a] - 1);
+            const S lo = std::min(std::max((p.lo[a] - grow - L.origin[a]) / L.h - S(1), S(0)), top);
+            const S hi = std::min(std::max((p.hi[a] + grow - L.origin[a]) / L.h + S(1), S(0)), top);
+            b0[a] = int32_t(std::floor(lo)) >> 2, b1[a] = int32_t(std::ceil(hi)) >> 2;
+            empty = empty || b0[a] > b1[a];
+        }
+        if (empty) continue;
+        for (int32_t bk = b0[2]; bk <= b1[2]; ++bk)
+            for (int32_t bj = b0[1]; bj <= b1[1]; ++bj) {
+                const uint64_t row = (uint64_t(bk) * uint64_t(L.bdims[1]) + uint64_t(bj)) * row_len;
+                for (uint64_t d = row + uint64_t(b0[0]); d <= row + uint64_t(b1[0]);) {
+                    // The run's bits within d's word at once.
+                    const uint64_t end = std::min(row + uint64_t(b1[0]) + 1, (d | 63) + 1);
+                    const uint64_t n = end - d;
+                    cand[d >> 6] |= (n == 64 ? ~uint64_t(0) : ((uint64_t(1) << n) - 1)) << (d & 63);
+                    d = end;
+                }
+            }
+    }
+}
+
+/// Walks the bricks in storage order, calling f(bi, bj, bk, mask) for non-empty ones: every
+/// brick, or those set in `cand` when given (mark_candidate_bricks).
 template <class S, class F>
 void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
-                    const SealedSolids<S>& ss, uint64_t* sealed, F&& f) {
+                    const SealedSolids<S>& ss, uint64_t* sealed, const uint64_t* cand, F&& f) {
+    auto visit = [&](int32_t bi, int32_t bj, int32_t bk) {
+        const uint64_t m = brick_mask(g, s, L, ss, bi, bj, bk, sealed);
+        if (m) f(bi, bj, bk, m);
+    };
+    if (cand) {
+        const uint64_t words = (L.bricks_dense + 63) / 64;
+        const uint64_t plane = uint64_t(L.bdims[0]) * uint64_t(L.bdims[1]);
+        for (uint64_t w = 0; w < words; ++w)
+            for (uint64_t b = cand[w]; b; b &= b - 1) {
+                const uint64_t d = w * 64 + uint64_t(__builtin_ctzll(b));
+                visit(int32_t(d % uint64_t(L.bdims[0])),
+                      int32_t((d / uint64_t(L.bdims[0])) % uint64_t(L.bdims[1])),
+                      int32_t(d / plane));
+            }
+        return;
+    }
     for (int32_t bk = 0; bk < L.bdims[2]; ++bk)
         for (int32_t bj = 0; bj < L.bdims[1]; ++bj)
-            for (int32_t bi = 0; bi < L.bdims[0]; ++bi) {
-                const uint64_t m = brick_mask(g, s, L, ss, bi, bj, bk, sealed);
-                if (m) f(bi, bj, bk, m);
-            }
+            for (int32_t bi = 0; bi < L.bdims[0]; ++bi) visit(bi, bj, bk);
 }
 
 struct Sizes {
@@ -495,7 +544,7 @@ Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
     const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
-    for_each_brick(g, s, L, ss, &sealed, [&](int32_t, int32_t, int32_t, uint64_t m) {
+    for_each_brick(g, s, L, ss, &sealed, nullptr, [&](int32_t, int32_t, int32_t, uint64_t m) {
         ++bricks;
         nodes += uint64_t(__builtin_popcountll(m));
     });
@@ -525,7 +574,17 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
     bool room = mem != nullptr;
-    for_each_brick(g, s, L, ss, &sealed, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
+    // The candidate bricks, in the place of the brick bitmap (the records grow down from the
+    // top and stop above `front`, which holds the bitmap); without room, every brick.
+    const Sizes z0 = layout(L, s.light_count, 0, 0);
+    const uint64_t words = (L.bricks_dense + 63) / 64;
+    uint64_t* cand = nullptr;
+    if (mem && bytes >= z0.off_bits + 8 * words) {
+        cand = reinterpret_cast<uint64_t*>(base + z0.off_bits);
+        std::memset(cand, 0, 8 * words);
+        mark_candidate_bricks(g, L, cand);
+    }
+    for_each_brick(g, s, L, ss, &sealed, cand, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
         ++bricks;
         nodes += uint64_t(__builtin_popcountll(m));
         const size_t used = size_t(bricks) * sizeof(Record);
@@ -547,7 +606,6 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
     auto* cert_state = reinterpret_cast<uint32_t*>(base + z.off_cert_state);
     auto* cert_bits = reinterpret_cast<uint32_t*>(base + z.off_cert_bits);
-    const uint64_t words = (L.bricks_dense + 63) / 64;
     std::memset(brick_bits, 0, 8 * words);
     uint32_t first = 0;
     for (uint64_t ub = 0; ub < bricks; ++ub) {
