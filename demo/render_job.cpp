@@ -41,7 +41,10 @@ namespace {
 
 /// Worker threads kept for the whole run, as a game's job system keeps them: starting
 /// threads for every call cost more than a light-mesh compute of fig1 takes (0.2 ms), and a
-/// frame makes two such calls. The caller takes part as worker 0; helpers sleep between jobs.
+/// frame makes two such calls. The caller takes part as worker 0. Between jobs a helper first
+/// spins for a while (a frame's jobs follow each other within microseconds, and waking a
+/// sleeping thread takes tens of them), then sleeps; the caller likewise spins before it
+/// sleeps on the helpers' finish.
 class WorkerPool {
 public:
     ~WorkerPool() {
@@ -62,37 +65,54 @@ public:
                 const int id = int(threads_.size());
                 threads_.emplace_back([this, id] { serve(id); });
             }
-            body_ = &body, wanted_ = helpers, pending_ = helpers, ++generation_;
+            body_ = &body, wanted_ = helpers;
+            pending_.store(helpers);
+            generation_.fetch_add(1);
         }
         start_.notify_all();
         body(0);
+        spin_until([this] { return pending_.load() == 0; });
         std::unique_lock<std::mutex> lock(m_);
-        done_.wait(lock, [this] { return pending_ == 0; });
+        done_.wait(lock, [this] { return pending_.load() == 0; });
     }
 
 private:
+    /// Spins until ready() or about 0.2 ms have passed (not at all on one core, where the
+    /// spinning thread would hold up the one it waits for).
+    template <class F>
+    static void spin_until(F&& ready) {
+        static const bool cores = std::thread::hardware_concurrency() > 1;
+        if (!cores) return;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k = 1; !ready(); ++k)
+            if (k % 256 == 0 &&
+                std::chrono::steady_clock::now() - t0 > std::chrono::microseconds(200))
+                return;
+    }
     void serve(int id) {
         uint64_t seen = 0;
-        std::unique_lock<std::mutex> lock(m_);
         for (;;) {
-            start_.wait(lock, [&] { return stop_ || generation_ != seen; });
-            if (stop_) return;
-            seen = generation_;
+            spin_until([&] { return stop_.load() || generation_.load() != seen; });
+            std::unique_lock<std::mutex> lock(m_);
+            start_.wait(lock, [&] { return stop_.load() || generation_.load() != seen; });
+            if (stop_.load()) return;
+            seen = generation_.load();
             if (id >= wanted_) continue;
             const std::function<void(int)>* body = body_;
             lock.unlock();
             (*body)(id + 1);
             lock.lock();
-            if (--pending_ == 0) done_.notify_one();
+            if (pending_.fetch_sub(1) == 1) done_.notify_one();
         }
     }
     std::mutex job_, m_;
     std::condition_variable start_, done_;
     std::vector<std::thread> threads_;
-    const std::function<void(int)>* body_ = nullptr;
-    uint64_t generation_ = 0;
-    int wanted_ = 0, pending_ = 0;
-    bool stop_ = false;
+    const std::function<void(int)>* body_ = nullptr;  // written under m_ before generation_
+    std::atomic<uint64_t> generation_{0};
+    std::atomic<int> pending_{0};
+    int wanted_ = 0;
+    std::atomic<bool> stop_{false};
 };
 
 }  // namespace
