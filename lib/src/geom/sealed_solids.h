@@ -58,17 +58,18 @@ struct SealedSolids {
     Vec3<S> lo[max_solids], hi[max_solids];  // their bounding boxes
     Vec3<S> n[max_faces];   // face planes, oriented out: n.x - d > 0 outside
     S d[max_faces];
-    // Dead sides of the planar primitives: a side of a plane whose open half-space holds
-    // neither the camera nor any part of a primitive (its bounding box). A ray reaches a side
-    // only from an origin in that half-space (a straight ray that leaves it never comes back),
-    // so no shaded point lies on a dead side, and a node on a dead side of p cannot use p:
-    // a point of p sees nodes in front of it, on the side its ray came from.
     // Opaque spheres and boxes that seal (ids below max_seal_prims; above, none seal).
     static constexpr uint32_t max_seal_prims = 4096;
     uint64_t seals[max_seal_prims / 64] = {};
     bool seals_prim(uint32_t id) const {
         return id < max_seal_prims && ((seals[id / 64] >> (id % 64)) & 1u);
     }
+    // Dead (unseen) sides of the planar primitives, with cull_unseen_sides: a side of a plane
+    // whose open half-space holds no part of any primitive (by bounding box), no light and
+    // not the camera. A ray reaches a side only from an origin in that half-space (a straight
+    // ray that leaves it never comes back), so no shaded point lies on a dead side, and a node
+    // on a dead side of p cannot use p: a point of p sees nodes in front of it, on the side
+    // its ray came from.
     uint32_t planar = 0;               // planar primitives listed (0: none analysed)
     uint32_t planar_id[max_faces];     // their ids, ascending
     uint8_t dead[max_faces];           // bit 0: side n.x - d > 0 dead, bit 1: side < 0 dead
