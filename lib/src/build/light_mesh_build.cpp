@@ -350,8 +350,7 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                     Vec3<S> nrm(S(0), S(0), S(0));
                     S off = S(0);
                     if (planar) {
-                        nrm = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
-                        off = p.kind == prim_polygon ? p.b.x : dot(nrm, p.a);
+                        plane_of(p, &nrm, &off);
                         const Vec3<S> mid = (blo + bhi) * S(0.5), half = (bhi - blo) * S(0.5);
                         const S reach = half.x * std::fabs(nrm.x) + half.y * std::fabs(nrm.y) +
                                         half.z * std::fabs(nrm.z);

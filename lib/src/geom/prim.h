@@ -32,4 +32,12 @@ struct Prim {
     uint32_t source_index;  // index within its SceneDesc array (for messages and ids)
 };
 
+/// The plane of a planar primitive (polygon or triangle): unit normal *n and offset *d, with
+/// n.x = d on the plane. A polygon stores them; a triangle's come from its edges.
+template <class S>
+inline void plane_of(const Prim<S>& p, Vec3<S>* n, S* d) {
+    *n = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
+    *d = p.kind == prim_polygon ? p.b.x : dot(*n, p.a);
+}
+
 }  // namespace lmm::detail

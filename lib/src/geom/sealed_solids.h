@@ -130,13 +130,6 @@ bool outside_mesh(const SealedSolids<S>& ss, uint32_t k, const Vec3<S>& x) {
     return false;
 }
 
-/// The plane of planar primitive p: unit normal and offset (n.x = d on the plane).
-template <class S>
-void plane_of(const Prim<S>& p, Vec3<S>* n, S* d) {
-    *n = p.kind == prim_polygon ? p.a : normalize(cross(p.b, p.c));
-    *d = p.kind == prim_polygon ? p.b.x : dot(*n, p.a);
-}
-
 /// Whether x lies clearly out of the half-spaces of planar primitive p's dead sides.
 template <class S>
 bool off_dead_sides(const Prim<S>& p, uint8_t dead, const Vec3<S>& x, S m) {

@@ -50,12 +50,7 @@ struct SurfaceSide {
 
     SurfaceSide() = default;
     explicit SurfaceSide(const Prim<S>& prim) : p(&prim) {
-        if (prim.kind == prim_polygon) {
-            n = prim.a, d = prim.b.x;
-        } else if (prim.kind == prim_triangle) {
-            n = normalize(cross(prim.b, prim.c));
-            d = dot(n, prim.a);
-        }
+        if (prim.kind == prim_polygon || prim.kind == prim_triangle) plane_of(prim, &n, &d);
     }
     template <class Real>
     Real operator()(const Vec3<Real>& y) const {

@@ -52,14 +52,15 @@ struct NodeRayCull {
         for (uint32_t id = 0; id < count; ++id) {
             const Prim<S>& p = g.prims[id];
             const Vec3<S> c = p.kind == prim_sphere ? p.a : (p.lo + p.hi) * S(0.5);
-            const Vec3<S> n = p.kind == prim_polygon    ? p.a
-                              : p.kind == prim_triangle ? normalize(cross(p.b, p.c))
-                                                        : Vec3<S>(S(0), S(0), S(0));
+            const bool is_planar = p.kind == prim_polygon || p.kind == prim_triangle;
+            Vec3<S> n(S(0), S(0), S(0));  // planes of the planar primitives only
+            S off = S(0);
+            if (is_planar) plane_of(p, &n, &off);
             cx[id] = c.x, cy[id] = c.y, cz[id] = c.z;
             rho[id] = p.kind == prim_sphere ? p.b.x : length(p.hi - p.lo) * S(0.5);
             nx[id] = n.x, ny[id] = n.y, nz[id] = n.z;
-            d[id] = p.kind == prim_polygon ? p.b.x : dot(n, p.a);
-            planar[id] = p.kind == prim_polygon || p.kind == prim_triangle ? S(1) : S(0);
+            d[id] = off;
+            planar[id] = is_planar ? S(1) : S(0);
             if (p.transmit > S(0) && p.transmit < S(1)) translucent |= 1u << id;
         }
     }
