@@ -50,7 +50,7 @@ Found sealed_meshes(const test::SceneBuilder& sb) {
     test::BuiltGrid g;
     EXPECT_TRUE(test::build_grid(sb.desc(), Precision::f32, &g));
     const auto& gd = detail::grid_data<float>(g.grid.data);
-    const auto ss = detail::find_sealed_solids<float>(sb.desc(), gd, true, false, 1e-4f);
+    const auto ss = detail::find_sealed_solids<float>(sb.desc(), gd, LightMeshParams{}, 1e-4f);
     return {ss.solids, ss.first[ss.solids]};
 }
 

@@ -325,11 +325,11 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         if (n_seen < max_seen) seen[n_seen++] = id;
                     }
                     const Prim<S>& p = g.prims[id];
-                    if (box_gap2(p.lo, p.hi, blo, bhi) > reach_r * reach_r) continue;
+                    const S gap2 = box_gap2(p.lo, p.hi, blo, bhi);
+                    if (gap2 > reach_r * reach_r) continue;
                     // Sealing spheres and boxes that may hold nodes of the brick seal those
                     // nodes (more than max_solid: fewer sealed).
-                    if (ss.on && n_solid < max_solid && ss.seals_prim(id) &&
-                        box_gap2(p.lo, p.hi, blo, bhi) == S(0))
+                    if (ss.on && n_solid < max_solid && gap2 == S(0) && ss.seals_prim(id))
                         solid[n_solid++] = id;
                     const bool sphere = p.kind == prim_sphere;
                     if (sphere) {
@@ -541,7 +541,7 @@ Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
     const GridData<S>& g = grid_data<S>(grid.data);
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
-    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
     for_each_brick(g, s, L, ss, &sealed, nullptr, [&](int32_t, int32_t, int32_t, uint64_t m) {
         ++bricks;
@@ -568,14 +568,14 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
         uint64_t mask;
         uint32_t dense;
     };
-    const size_t front = layout(L, s.light_count, 0, 0).total;
+    const Sizes z0 = layout(L, s.light_count, 0, 0);  // the arrays sized by the lattice alone
+    const size_t front = z0.total;
     char* base = static_cast<char*>(mem);
-    const SealedSolids<S> ss = find_sealed_solids(s, g, lp.seal_solids, lp.seal_solids && lp.cull_unseen_sides, L.eps);
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp, L.eps);
     uint64_t bricks = 0, nodes = 0, sealed = 0;
     bool room = mem != nullptr;
     // The candidate bricks, in the place of the brick bitmap (the records grow down from the
     // top and stop above `front`, which holds the bitmap); without room, every brick.
-    const Sizes z0 = layout(L, s.light_count, 0, 0);
     const uint64_t words = (L.bricks_dense + 63) / 64;
     uint64_t* cand = nullptr;
     if (mem && bytes >= z0.off_bits + 8 * words) {

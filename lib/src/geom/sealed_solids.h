@@ -198,11 +198,14 @@ void find_dead_sides(const SceneDesc& s, const GridData<S>& g, const uint32_t* f
     }
 }
 
-/// The sealed solids of the scene for its camera: finds the closed convex opaque meshes
-/// (spheres and boxes are judged per primitive, by solid_prim and outside_prim).
+/// The sealed solids of the scene for its camera, as lp asks (seal_solids; and the dead sides
+/// with cull_unseen_sides): the sealing spheres and boxes (solid_prim, camera and lights
+/// outside), the closed convex opaque meshes, the dead sides. Both the size query and init
+/// call it, so that they walk the same node set.
 template <class S>
-SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g, bool on,
-                                   bool dead_sides, S eps) {
+SealedSolids<S> find_sealed_solids(const SceneDesc& s, const GridData<S>& g,
+                                   const LightMeshParams& lp, S eps) {
+    const bool on = lp.seal_solids, dead_sides = lp.seal_solids && lp.cull_unseen_sides;
     using SS = SealedSolids<S>;
     SS ss;
     // Every byte defined, padding too: the mesh's bytes must not depend on the stack.
