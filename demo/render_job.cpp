@@ -157,17 +157,28 @@ bool prepare(const SceneDesc& scene, const JobOptions& opt, Prepared* out, std::
     lp.ki = opt.ki;
     lp.seal_solids = opt.seal_solids;
     lp.cull_unseen_sides = opt.cull_unseen_sides;
-    // The block kept from an earlier build is tried first: init makes the node set walk once
-    // and, when the block is too small (or empty), reports the size it needs, so only growth
-    // costs a second walk (the size query light_mesh_required_bytes makes that same walk).
+    // The block kept from an earlier build is tried first: init_begin fails only when the
+    // block is too small (or empty), and then reports the size the whole init needs, so only
+    // growth costs the size query's walk. The candidate bricks are classified on the pool.
     out->mesh_mem.resize(out->mesh_mem.capacity());
-    Status st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), out->mesh_mem.size(),
-                                &out->mesh, &d);
+    uint32_t candidates = 0;
+    Status st = light_mesh_init_begin(scene, out->grid, lp, out->mesh_mem.data(),
+                                      out->mesh_mem.size(), &candidates, &d);
     if (st == Status::buffer_too_small) {
         out->mesh_mem.resize(d.bytes_needed);
-        st = light_mesh_init(scene, out->grid, lp, out->mesh_mem.data(), out->mesh_mem.size(),
-                             &out->mesh, &d);
+        st = light_mesh_init_begin(scene, out->grid, lp, out->mesh_mem.data(),
+                                   out->mesh_mem.size(), &candidates, &d);
     }
+    if (st != Status::ok) return *error = describe("light mesh", st, d), false;
+    std::atomic<bool> classified{true};
+    parallel_chunks(candidates, 64, opt.threads, [&](uint32_t b, uint32_t e, int) {
+        Diagnostic dd;
+        if (light_mesh_init_bricks(scene, out->grid, out->mesh_mem.data(), b, e, &dd) !=
+            Status::ok)
+            classified = false;
+    });
+    if (!classified) return *error = "light mesh: init failed", false;
+    st = light_mesh_init_end(scene, out->grid, out->mesh_mem.data(), &out->mesh, &d);
     if (st != Status::ok) return *error = describe("light mesh", st, d), false;
     out->mesh_init_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();

@@ -158,7 +158,7 @@ Table table_frame(int reps) {
     }
     t.notes = {
         "Targets: LMM frame <= 1.5x RRTA frame with 1 light; LMM frame faster than RRTA from 4 "
-        "lights on. LMM build = light_mesh_init + light_mesh_compute (compute on the row's "
+        "lights on. LMM build = light_mesh_init + light_mesh_compute (both on the row's "
         "threads, rebuilt into the blocks of the previous run, as per frame in a game: one "
         "node set walk); LMM frame = build + render, median of the per-run sums. The grid build "
         "(needed by both) is excluded from both frames. 4 lights: the scene's light replaced "
@@ -219,7 +219,7 @@ Table table_mesh(int reps) {
         "Stored nodes: nodes the light mesh keeps (within r of a surface); dense nodes: the "
         "full lattice. Mesh bytes: memory in use (bitmap, rank table, brick records, "
         "payloads); dense bytes: one byte per light per lattice node. Share = mesh / dense "
-        "bytes. init = light_mesh_init (single-threaded), compute = light_mesh_compute over "
+        "bytes. init = light_mesh_init (begin, the candidate bricks on the row's threads, end), compute = light_mesh_compute over "
         "all bricks on the row's threads. Each run rebuilds into the memory block of the "
         "previous one (kept from the warm-up), so init makes one walk; a host's first build "
         "(no block yet) adds the size walk, about as long again."};

@@ -107,8 +107,9 @@ struct MeshTimes {
 };
 
 /// Builds the light mesh of `scene` over an already built grid into *out (which then views
-/// `grid`'s memory: only the mesh is new): light_mesh_required_bytes + light_mesh_init, then
-/// light_mesh_compute over all bricks on `threads` workers, as host::prepare does.
+/// `grid`'s memory: only the mesh is new): light_mesh_required_bytes, light_mesh_init_begin,
+/// its candidate bricks and then light_mesh_compute over all bricks on `threads` workers, and
+/// light_mesh_init_end between them, as host::prepare does.
 MeshTimes build_mesh(const SceneDesc& scene, const host::Prepared& grid, int threads,
                      host::Prepared* out, bool zero_memory = false) {
     MeshTimes t;
@@ -122,11 +123,21 @@ MeshTimes build_mesh(const SceneDesc& scene, const host::Prepared& grid, int thr
         die(std::string("light mesh size: ") + d.message);
     if (out->mesh_mem.size() != bytes) out->mesh_mem.resize(bytes);
     if (zero_memory) std::memset(out->mesh_mem.data(), 0, bytes);
-    if (light_mesh_init(scene, grid.grid, lp, out->mesh_mem.data(), bytes, &out->mesh, &d) !=
-        Status::ok)
+    uint32_t candidates = 0;
+    if (light_mesh_init_begin(scene, grid.grid, lp, out->mesh_mem.data(), bytes, &candidates,
+                              &d) != Status::ok)
+        die(std::string("light mesh init: ") + d.message);
+    std::atomic<bool> ok{true};  // written by the workers
+    host::parallel_chunks(candidates, 64, threads, [&](uint32_t b, uint32_t e, int) {
+        Diagnostic dd;
+        if (light_mesh_init_bricks(scene, grid.grid, out->mesh_mem.data(), b, e, &dd) !=
+            Status::ok)
+            ok = false;
+    });
+    if (!ok || light_mesh_init_end(scene, grid.grid, out->mesh_mem.data(), &out->mesh, &d) !=
+                   Status::ok)
         die(std::string("light mesh init: ") + d.message);
     const double w1 = wall_ms();
-    std::atomic<bool> ok{true};  // written by the workers
     host::parallel_chunks(out->mesh.brick_count, 64, threads, [&](uint32_t b, uint32_t e, int) {
         Diagnostic dd;
         if (light_mesh_compute(scene, grid.grid, out->mesh, Path::simd, b, e, &dd) != Status::ok)
@@ -358,8 +369,10 @@ std::string views_note(const Settings& st) {
            std::to_string(orbit_frames) +
            " orbit cameras (evenly spaced; the first is the scene's own) and the render times "
            "are their mean. RRTA ms = render. LMM build = light_mesh_required_bytes + "
-           "light_mesh_init (one thread; both walk the node set) + light_mesh_compute (on the "
-           "row's threads), over the grid built beforehand. LMM per-frame = build + render (a dynamic scene "
+           "light_mesh_init (both walk the node set; the size query on one thread, the init's "
+           "candidate bricks on the row's threads) + light_mesh_compute (on the row's "
+           "threads), over the grid built beforehand. LMM per-frame = build + render (a "
+           "dynamic scene "
            "builds the mesh for every frame); LMM reused = build / " +
            std::to_string(orbit_frames) +
            " + render (a static scene builds it once for an orbit of " +

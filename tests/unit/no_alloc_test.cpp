@@ -134,6 +134,18 @@ void check_scene(const char* name, uint32_t w, uint32_t h) {
         st = light_mesh_init(sc, grid, lp, mmem.data(), mbytes, &mesh, &d);
         EXPECT_EQ(disarm(), 0) << name << " " << pname << ": light_mesh_init allocated";
         ASSERT_EQ(st, Status::ok) << d.message;
+        // And in the three calls a job system makes, over two ranges.
+        uint32_t candidates = 0;
+        arm();
+        st = light_mesh_init_begin(sc, grid, lp, mmem.data(), mbytes, &candidates, &d);
+        if (st == Status::ok)
+            st = light_mesh_init_bricks(sc, grid, mmem.data(), 0, candidates / 2, &d);
+        if (st == Status::ok)
+            st = light_mesh_init_bricks(sc, grid, mmem.data(), candidates / 2, candidates, &d);
+        if (st == Status::ok) st = light_mesh_init_end(sc, grid, mmem.data(), &mesh, &d);
+        EXPECT_EQ(disarm(), 0) << name << " " << pname
+                               << ": light_mesh_init_begin / bricks / end allocated";
+        ASSERT_EQ(st, Status::ok) << d.message;
         arm();
         st = light_mesh_compute(sc, grid, mesh, path, 0, mesh.brick_count, &d);
         EXPECT_EQ(disarm(), 0) << name << " " << pname << ": light_mesh_compute allocated";

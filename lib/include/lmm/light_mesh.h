@@ -15,9 +15,10 @@
 // means visibility q / 255 (for light i, v = q * s_i / 255 with s_i = 1 without refraction),
 // rounded half up: q = floor(255 v + 0.5).
 //
-// Building takes two steps so that a job system can split the second: light_mesh_init lays
-// out the node set (single-threaded, cheap), light_mesh_compute fills the visibility of a
-// range of bricks (independent ranges may run in parallel).
+// Building has two steps, both split into ranges for a job system: init lays out the node
+// set (light_mesh_init, or begin / bricks / end to classify the candidate bricks on many
+// threads), light_mesh_compute fills the visibility of a range of bricks (independent ranges
+// may run in parallel).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -68,14 +69,34 @@ struct LightMesh {
                                                Diagnostic* diag = nullptr);
 
 /// Lays out the stored node set in `mem`; visibility is zero until light_mesh_compute.
-/// During the call all `bytes` of `mem` may serve as scratch (the node set is found in one
-/// walk); afterwards the mesh occupies the first LightMesh::bytes. With too little memory (or
-/// none: mem null) it fails with buffer_too_small and Diagnostic::bytes_needed, which is what
-/// light_mesh_required_bytes returns: a host that keeps its block across builds can call
-/// init first and query only when the block must grow.
+/// During the call all `bytes` of `mem` may serve as scratch (the candidate bricks' node
+/// masks, 8 bytes each, before the mesh is laid out); afterwards the mesh occupies the first
+/// LightMesh::bytes. With too little memory (or none: mem null) it fails with
+/// buffer_too_small and Diagnostic::bytes_needed, which is what light_mesh_required_bytes
+/// returns: a host that keeps its block across builds can call init first and query only when
+/// the block must grow. The same as light_mesh_init_begin, light_mesh_init_bricks over all
+/// candidates, light_mesh_init_end.
 [[nodiscard]] Status light_mesh_init(const SceneDesc& scene, const Grid& grid,
                                      const LightMeshParams& params, void* mem, size_t bytes,
                                      LightMesh* out, Diagnostic* diag = nullptr);
+
+/// light_mesh_init in three calls, for a job system. begin marks the candidate bricks (those
+/// that some primitive's box, grown by r, meets) and reports how many there are; bricks
+/// classifies candidates [candidate_begin, candidate_end), and disjoint ranges may run on
+/// different threads at once; end, once every candidate is classified exactly once, lays out
+/// the mesh into *out (a missing or repeated range is reported, not guessed at). All three
+/// take the same scene and grid, and the same block, which holds the init's state between the
+/// calls. Memory failures are begin's (buffer_too_small with bytes_needed, as light_mesh_init);
+/// end checks that the mesh fits, which it does in a block of light_mesh_required_bytes.
+[[nodiscard]] Status light_mesh_init_begin(const SceneDesc& scene, const Grid& grid,
+                                           const LightMeshParams& params, void* mem,
+                                           size_t bytes, uint32_t* candidate_bricks,
+                                           Diagnostic* diag = nullptr);
+[[nodiscard]] Status light_mesh_init_bricks(const SceneDesc& scene, const Grid& grid, void* mem,
+                                            uint32_t candidate_begin, uint32_t candidate_end,
+                                            Diagnostic* diag = nullptr);
+[[nodiscard]] Status light_mesh_init_end(const SceneDesc& scene, const Grid& grid, void* mem,
+                                         LightMesh* out, Diagnostic* diag = nullptr);
 
 /// Computes the visibility of bricks [brick_begin, brick_end) of mesh->brick_count, with the
 /// path's kernels (the grid's precision must match the path: f64 for reference).

@@ -3,8 +3,10 @@
 // overlaps: per primitive, vectorised estimates (plane or sphere distance) class the brick's
 // 64 nodes at once, and distance_to_prim decides only the nodes whose estimate lies within a
 // rounding margin of r or eps (or that need an outline distance), so the node set is the one
-// the exact distances give. The size query and the init make the same walk, so no scratch
-// memory is needed.
+// the exact distances give. Only candidate bricks are walked: those that some primitive's
+// grown box meets. The init keeps their node masks in the caller's block (8 bytes each), so
+// that ranges of candidates can be classified on different threads; the size query makes the
+// same walk a window of the lattice at a time, with no memory.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -449,14 +451,18 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     return stored;
 }
 
-/// Sets in `cand` (a bit per brick, dense order, zeroed) every brick that some primitive's
-/// bounding box, grown by r and a margin, meets: only those can hold stored nodes (a node
-/// within r of a primitive lies in its grown box). Most of a lattice's bricks are empty, and
-/// brick_mask costs more to find that out than this costs per primitive.
+/// Sets in `cand` every brick of dense indices [d0, d1) (bit d - d0; zeroed, d0 a multiple of
+/// 64) that some primitive's bounding box, grown by r and a margin, meets: only those can hold
+/// stored nodes (a node within r of a primitive lies in its grown box). Most of a lattice's
+/// bricks are empty, and brick_mask costs more to find that out than this costs per
+/// primitive. Init marks the whole lattice at once; the size query, which has no memory,
+/// marks it a window at a time, with the same arithmetic, so that both find the same bricks.
 template <class S>
-void mark_candidate_bricks(const GridData<S>& g, const Lattice<S>& L, uint64_t* cand) {
+void mark_candidate_bricks(const GridData<S>& g, const Lattice<S>& L, uint64_t* cand,
+                           uint64_t d0, uint64_t d1) {
     const S grow = L.r * S(1.01) + S(1e-4) * g.extent;
     const uint64_t row_len = uint64_t(L.bdims[0]);
+    const uint64_t plane = row_len * uint64_t(L.bdims[1]);
     for (uint32_t id = 0; id < g.prim_count; ++id) {
         const Prim<S>& p = g.prims[id];
         int32_t b0[3], b1[3];
@@ -470,44 +476,52 @@ void mark_candidate_bricks(const GridData<S>& g, const Lattice<S>& L, uint64_t* 
             empty = empty || b0[a] > b1[a];
         }
         if (empty) continue;
-        for (int32_t bk = b0[2]; bk <= b1[2]; ++bk)
+        // Only the layers of bricks that the window reaches.
+        const int32_t k0 = std::max(b0[2], int32_t(d0 / plane));
+        const int32_t k1 = std::min(b1[2], int32_t((d1 - 1) / plane));
+        for (int32_t bk = k0; bk <= k1; ++bk)
             for (int32_t bj = b0[1]; bj <= b1[1]; ++bj) {
                 const uint64_t row = (uint64_t(bk) * uint64_t(L.bdims[1]) + uint64_t(bj)) * row_len;
-                for (uint64_t d = row + uint64_t(b0[0]); d <= row + uint64_t(b1[0]);) {
+                const uint64_t first = std::max(row + uint64_t(b0[0]), d0);
+                const uint64_t last = std::min(row + uint64_t(b1[0]) + 1, d1);  // one past
+                for (uint64_t d = first; d < last;) {
                     // The run's bits within d's word at once.
-                    const uint64_t end = std::min(row + uint64_t(b1[0]) + 1, (d | 63) + 1);
+                    const uint64_t end = std::min(last, (d | 63) + 1);
                     const uint64_t n = end - d;
-                    cand[d >> 6] |= (n == 64 ? ~uint64_t(0) : ((uint64_t(1) << n) - 1)) << (d & 63);
+                    cand[(d - d0) >> 6] |= (n == 64 ? ~uint64_t(0) : ((uint64_t(1) << n) - 1))
+                                           << (d & 63);
                     d = end;
                 }
             }
     }
 }
 
-/// Walks the bricks in storage order, calling f(bi, bj, bk, mask) for non-empty ones: every
-/// brick, or those set in `cand` when given (mark_candidate_bricks).
+/// Brick coordinates of dense brick index d.
+template <class S>
+inline void dense_xyz(const Lattice<S>& L, uint64_t d, int32_t* bi, int32_t* bj, int32_t* bk) {
+    *bi = int32_t(d % uint64_t(L.bdims[0]));
+    *bj = int32_t((d / uint64_t(L.bdims[0])) % uint64_t(L.bdims[1]));
+    *bk = int32_t(d / (uint64_t(L.bdims[0]) * uint64_t(L.bdims[1])));
+}
+
+/// The size query's walk, a window of the lattice at a time (no memory): calls
+/// f(bi, bj, bk, mask) for each candidate brick (empty masks included), in storage order.
 template <class S, class F>
-void for_each_brick(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
-                    const SealedSolids<S>& ss, uint64_t* sealed, const uint64_t* cand, F&& f) {
-    auto visit = [&](int32_t bi, int32_t bj, int32_t bk) {
-        const uint64_t m = brick_mask(g, s, L, ss, bi, bj, bk, sealed);
-        if (m) f(bi, bj, bk, m);
-    };
-    if (cand) {
-        const uint64_t words = (L.bricks_dense + 63) / 64;
-        const uint64_t plane = uint64_t(L.bdims[0]) * uint64_t(L.bdims[1]);
-        for (uint64_t w = 0; w < words; ++w)
+void for_each_candidate(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& L,
+                        const SealedSolids<S>& ss, uint64_t* sealed, F&& f) {
+    constexpr uint64_t window_words = 128;  // 1 KiB of stack: 8192 bricks a window
+    uint64_t cand[window_words];
+    for (uint64_t d0 = 0; d0 < L.bricks_dense; d0 += 64 * window_words) {
+        const uint64_t d1 = std::min(L.bricks_dense, d0 + 64 * window_words);
+        std::memset(cand, 0, sizeof cand);
+        mark_candidate_bricks(g, L, cand, d0, d1);
+        for (uint64_t w = 0; w < (d1 - d0 + 63) / 64; ++w)
             for (uint64_t b = cand[w]; b; b &= b - 1) {
-                const uint64_t d = w * 64 + uint64_t(__builtin_ctzll(b));
-                visit(int32_t(d % uint64_t(L.bdims[0])),
-                      int32_t((d / uint64_t(L.bdims[0])) % uint64_t(L.bdims[1])),
-                      int32_t(d / plane));
+                int32_t bi, bj, bk;
+                dense_xyz(L, d0 + w * 64 + uint64_t(__builtin_ctzll(b)), &bi, &bj, &bk);
+                f(bi, bj, bk, brick_mask(g, s, L, ss, bi, bj, bk, sealed));
             }
-        return;
     }
-    for (int32_t bk = 0; bk < L.bdims[2]; ++bk)
-        for (int32_t bj = 0; bj < L.bdims[1]; ++bj)
-            for (int32_t bi = 0; bi < L.bdims[0]; ++bi) visit(bi, bj, bk);
 }
 
 struct Sizes {
@@ -535,6 +549,33 @@ Sizes layout(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nod
     return z;
 }
 
+/// The plan of an init (light_mesh_init_begin), at the start of the caller's block until
+/// light_mesh_init_end puts the mesh header there. The candidate bricks' bitmap lies where the
+/// mesh's brick bitmap will, their rank table where its rank table will, and their node masks
+/// (8 bytes each, in candidate order) from `front`, the end of the arrays the lattice alone
+/// sizes; light_mesh_init_bricks fills the masks, any ranges on any threads.
+template <class S>
+struct InitPlan {
+    static constexpr uint32_t live = 0x494d4d4cu;  // "LMMI": begun, not yet ended
+    uint32_t magic;
+    Precision precision;
+    uint32_t lights;
+    uint32_t candidates;
+    uint32_t classified;            // candidates whose masks are in, summed by the ranges
+    uint32_t sealed_lo, sealed_hi;  // nodes left out as unreached: a 64-bit sum in two words
+    size_t bytes, front;
+    float h, ki;
+    Lattice<S> L;
+    SealedSolids<S> ss;
+};
+
+template <class S>
+size_t required_bytes(const Lattice<S>& L, uint32_t lights, uint64_t bricks, uint64_t nodes,
+                      uint64_t candidates) {
+    return std::max(layout(L, lights, bricks, nodes).total,
+                    layout(L, lights, 0, 0).total + 8 * size_t(candidates));
+}
+
 template <class S>
 Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, size_t* bytes,
                 Diagnostic* diag) {
@@ -542,80 +583,184 @@ Status required(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
     const SealedSolids<S> ss = find_sealed_solids(s, g, lp, L.eps);
-    uint64_t bricks = 0, nodes = 0, sealed = 0;
-    for_each_brick(g, s, L, ss, &sealed, nullptr, [&](int32_t, int32_t, int32_t, uint64_t m) {
-        ++bricks;
+    uint64_t candidates = 0, bricks = 0, nodes = 0, sealed = 0;
+    for_each_candidate(g, s, L, ss, &sealed, [&](int32_t, int32_t, int32_t, uint64_t m) {
+        ++candidates;
+        bricks += m != 0;
         nodes += uint64_t(__builtin_popcountll(m));
     });
-    *bytes = layout(L, s.light_count, bricks, nodes).total;
+    *bytes = required_bytes(L, s.light_count, bricks, nodes, candidates);
     return Status::ok;
 }
 
 template <class S>
-Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, void* mem,
-            size_t bytes, LightMesh* out, Diagnostic* diag) {
+Status init_begin(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, void* mem,
+                  size_t bytes, uint32_t* candidates, Diagnostic* diag) {
+    static_assert(sizeof(InitPlan<S>) <= sizeof(LightMeshData<S>), "the plan fits the header");
     const GridData<S>& g = grid_data<S>(grid.data);
     Lattice<S> L;
     if (Status st = make_lattice(g, lp, &L, diag); st != Status::ok) return st;
     if (mem && reinterpret_cast<uintptr_t>(mem) % memory_alignment)
         return fail(diag, Status::misaligned, "light mesh memory: not aligned to %u bytes",
                     unsigned(memory_alignment));
-    // One walk: each non-empty brick's (dense index, node mask) is kept at the top of the
-    // caller's block, growing down, while the counts accumulate; the layout then puts the
-    // final arrays at the bottom. Those lie below the records (the block holds at least
-    // 24 bytes per brick before the payload, the records take 12), so moving them is safe.
-    struct Record {
-        uint64_t mask;
-        uint32_t dense;
+    // Too little memory: say how much the whole init needs (the size query's walk).
+    auto short_of_memory = [&]() {
+        size_t need = 0;
+        if (Status st = required<S>(s, grid, lp, &need, diag); st != Status::ok) return st;
+        return too_small(diag, "light mesh memory", need, bytes);
     };
     const Sizes z0 = layout(L, s.light_count, 0, 0);  // the arrays sized by the lattice alone
-    const size_t front = z0.total;
+    if (!mem || bytes < z0.total) return short_of_memory();
     char* base = static_cast<char*>(mem);
-    const SealedSolids<S> ss = find_sealed_solids(s, g, lp, L.eps);
-    uint64_t bricks = 0, nodes = 0, sealed = 0;
-    bool room = mem != nullptr;
-    // The candidate bricks, in the place of the brick bitmap (the records grow down from the
-    // top and stop above `front`, which holds the bitmap); without room, every brick.
     const uint64_t words = (L.bricks_dense + 63) / 64;
-    uint64_t* cand = nullptr;
-    if (mem && bytes >= z0.off_bits + 8 * words) {
-        cand = reinterpret_cast<uint64_t*>(base + z0.off_bits);
-        std::memset(cand, 0, 8 * words);
-        mark_candidate_bricks(g, L, cand);
+    auto* cand = reinterpret_cast<uint64_t*>(base + z0.off_bits);
+    auto* rank = reinterpret_cast<uint32_t*>(base + z0.off_rank);
+    std::memset(cand, 0, 8 * words);
+    mark_candidate_bricks(g, L, cand, 0, L.bricks_dense);
+    uint64_t count = 0;
+    for (uint64_t w = 0; w < words; ++w) {
+        rank[w] = uint32_t(count);
+        count += uint64_t(__builtin_popcountll(cand[w]));
     }
-    for_each_brick(g, s, L, ss, &sealed, cand, [&](int32_t bi, int32_t bj, int32_t bk, uint64_t m) {
-        ++bricks;
-        nodes += uint64_t(__builtin_popcountll(m));
-        const size_t used = size_t(bricks) * sizeof(Record);
-        room = room && front + used <= bytes;
-        if (!room) return;
-        Record rec{m, uint32_t((uint64_t(bk) * L.bdims[1] + bj) * L.bdims[0] + bi)};
-        std::memcpy(base + bytes - used, &rec, sizeof rec);
-    });
+    if (count > UINT32_MAX)
+        return fail(diag, Status::out_of_range, "light mesh: %llu candidate bricks exceed 32 bits",
+                    static_cast<unsigned long long>(count));
+    if ((bytes - z0.total) / 8 < count) return short_of_memory();
+    InitPlan<S> plan;
+    std::memset(static_cast<void*>(&plan), 0, sizeof plan);
+    plan.magic = InitPlan<S>::live;
+    plan.precision = grid.precision;
+    plan.lights = s.light_count;
+    plan.candidates = uint32_t(count);
+    plan.bytes = bytes, plan.front = z0.total;
+    plan.h = lp.h, plan.ki = lp.ki;
+    plan.L = L;
+    const SealedSolids<S> ss = find_sealed_solids(s, g, lp, L.eps);
+    std::memcpy(static_cast<void*>(&plan.ss), &ss, sizeof ss);  // with its zero padding
+    std::memcpy(mem, &plan, sizeof plan);
+    *candidates = uint32_t(count);
+    return Status::ok;
+}
+
+/// The plan in `mem`, or null with the diagnostic set when there is none (or for the other
+/// precision).
+template <class S>
+InitPlan<S>* live_plan(const SceneDesc& s, void* mem, Precision precision, const char* who,
+                       Diagnostic* diag) {
+    auto* plan = static_cast<InitPlan<S>*>(mem);
+    if (!mem || reinterpret_cast<uintptr_t>(mem) % memory_alignment ||
+        plan->magic != InitPlan<S>::live || plan->precision != precision) {
+        fail(diag, Status::invalid_argument,
+             "%s: the memory holds no light mesh init begun for this grid "
+             "(light_mesh_init_begin)", who);
+        return nullptr;
+    }
+    if (plan->lights != s.light_count) {
+        fail(diag, Status::invalid_argument,
+             "%s: the scene has %u lights, the init was begun with %u", who, s.light_count,
+             plan->lights);
+        return nullptr;
+    }
+    return plan;
+}
+
+template <class S>
+Status init_bricks(const SceneDesc& s, const Grid& grid, void* mem, uint32_t c0, uint32_t c1,
+                   Diagnostic* diag) {
+    InitPlan<S>* plan = live_plan<S>(s, mem, grid.precision, "light_mesh_init_bricks", diag);
+    if (!plan) return Status::invalid_argument;
+    if (c0 > c1 || c1 > plan->candidates)
+        return fail(diag, Status::out_of_range,
+                    "light_mesh_init_bricks: range [%u, %u) not within the %u candidate bricks",
+                    c0, c1, plan->candidates);
+    if (c0 == c1) return Status::ok;
+    const GridData<S>& g = grid_data<S>(grid.data);
+    const Lattice<S>& L = plan->L;
+    char* base = static_cast<char*>(mem);
+    const Sizes z0 = layout(L, s.light_count, 0, 0);
+    const uint64_t* cand = reinterpret_cast<const uint64_t*>(base + z0.off_bits);
+    const uint32_t* rank = reinterpret_cast<const uint32_t*>(base + z0.off_rank);
+    auto* masks = reinterpret_cast<uint64_t*>(base + plan->front);
+    // The word holding candidate c0: the last with rank <= c0 (and a candidate in it).
+    const uint64_t words = (L.bricks_dense + 63) / 64;
+    uint64_t lo = 0, hi = words;
+    while (hi - lo > 1) {
+        const uint64_t mid = (lo + hi) / 2;
+        if (rank[mid] <= c0) lo = mid;
+        else hi = mid;
+    }
+    uint64_t w = lo, bits = cand[w];
+    for (uint32_t skip = c0 - rank[w]; skip; --skip) bits &= bits - 1;
+    uint64_t sealed = 0;
+    for (uint32_t c = c0; c < c1; ++c) {
+        while (!bits) bits = cand[++w];
+        int32_t bi, bj, bk;
+        dense_xyz(L, w * 64 + uint64_t(__builtin_ctzll(bits)), &bi, &bj, &bk);
+        bits &= bits - 1;
+        masks[c] = brick_mask(g, s, L, plan->ss, bi, bj, bk, &sealed);
+    }
+    // The sums of all ranges: the low word's carries go to the high word.
+    const uint32_t add = uint32_t(sealed), old = atomic::fetch_add(&plan->sealed_lo, add);
+    const uint32_t carry = uint32_t(sealed >> 32) + (uint32_t(old + add) < old ? 1u : 0u);
+    if (carry) atomic::fetch_add(&plan->sealed_hi, carry);
+    atomic::fetch_add(&plan->classified, c1 - c0);
+    return Status::ok;
+}
+
+template <class S>
+Status init_end(const SceneDesc& s, const Grid& grid, void* mem, LightMesh* out,
+                Diagnostic* diag) {
+    const InitPlan<S>* live = live_plan<S>(s, mem, grid.precision, "light_mesh_init_end", diag);
+    if (!live) return Status::invalid_argument;
+    // Every range's masks and sums are in once the count is (acquire: read it first).
+    const uint32_t classified = atomic::load_acquire(&live->classified);
+    InitPlan<S> plan;
+    std::memcpy(static_cast<void*>(&plan), live, sizeof plan);
+    if (classified != plan.candidates)
+        return fail(diag, Status::invalid_argument,
+                    "light_mesh_init_end: %u of %u candidate bricks classified (every one must "
+                    "be, once, by light_mesh_init_bricks)",
+                    classified, plan.candidates);
+    const Lattice<S>& L = plan.L;
+    const size_t bytes = plan.bytes;
+    char* base = static_cast<char*>(mem);
+    const Sizes z0 = layout(L, s.light_count, 0, 0);
+    const uint64_t words = (L.bricks_dense + 63) / 64;
+    // The candidates' masks into the mesh's node masks, in order, dropping the empty ones from
+    // the bitmap. Mask ub goes to off_mask + 8 ub, below candidate c >= ub's at front + 8 c,
+    // so no mask is overwritten before it is read.
+    auto* bits = reinterpret_cast<uint64_t*>(base + z0.off_bits);
+    const auto* masks = reinterpret_cast<const uint64_t*>(base + plan.front);
+    auto* node_mask = reinterpret_cast<uint64_t*>(base + z0.off_mask);
+    uint64_t bricks = 0, nodes = 0, c = 0;
+    for (uint64_t w = 0; w < words; ++w)
+        for (uint64_t b = bits[w]; b; b &= b - 1, ++c) {
+            const uint64_t m = masks[c];
+            if (m) {
+                node_mask[bricks++] = m;
+                nodes += uint64_t(__builtin_popcountll(m));
+            } else {
+                bits[w] &= ~(b & -b);
+            }
+        }
     const Sizes z = layout(L, s.light_count, bricks, nodes);
-    if (!mem || !room || bytes < z.total)
-        return too_small(diag, "light mesh memory", z.total, bytes);
+    if (bytes < z.total)  // the masks fitted, the mesh does not
+        return too_small(diag, "light mesh memory",
+                         required_bytes(L, s.light_count, bricks, nodes, plan.candidates), bytes);
     auto* d = reinterpret_cast<LightMeshData<S>*>(base);
-    auto* brick_bits = reinterpret_cast<uint64_t*>(base + z.off_bits);
     auto* brick_rank = reinterpret_cast<uint32_t*>(base + z.off_rank);
-    auto* node_mask = reinterpret_cast<uint64_t*>(base + z.off_mask);
     auto* node_first = reinterpret_cast<uint32_t*>(base + z.off_first);
     auto* class_a = reinterpret_cast<uint64_t*>(base + z.off_coord);
     auto* q = reinterpret_cast<uint8_t*>(base + z.off_q);
     auto* uniform = reinterpret_cast<uint32_t*>(base + z.off_uniform);
     auto* cert_state = reinterpret_cast<uint32_t*>(base + z.off_cert_state);
     auto* cert_bits = reinterpret_cast<uint32_t*>(base + z.off_cert_bits);
-    std::memset(brick_bits, 0, 8 * words);
+    // The masks are consumed; the rest of the block may be cleared.
     uint32_t first = 0;
     for (uint64_t ub = 0; ub < bricks; ++ub) {
-        Record rec;
-        std::memcpy(&rec, base + bytes - size_t(ub + 1) * sizeof(Record), sizeof rec);
-        brick_bits[rec.dense >> 6] |= uint64_t(1) << (rec.dense & 63);
-        node_mask[ub] = rec.mask;
         node_first[ub] = first;
-        first += uint32_t(__builtin_popcountll(rec.mask));
+        first += uint32_t(__builtin_popcountll(node_mask[ub]));
     }
-    // The records are consumed; the rest of the block may be cleared.
     std::memset(class_a, 0, 8 * size_t(bricks));
     std::memset(uniform, 0, 4 * size_t(bricks));
     std::memset(cert_state, 0, 4 * ((size_t(bricks) + 15) / 16));
@@ -623,17 +768,32 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     uint32_t rank = 0;
     for (uint64_t w = 0; w < words; ++w) {
         brick_rank[w] = rank;
-        rank += uint32_t(__builtin_popcountll(brick_bits[w]));
+        rank += uint32_t(__builtin_popcountll(bits[w]));
     }
     std::memset(q, 0, size_t(nodes) * s.light_count);
+    // The alignment gaps after each array too, so that the mesh's bytes do not depend on what
+    // the block held before.
+    const size_t ends[][2] = {{sizeof *d, z.off_bits},
+                              {z.off_bits + 8 * words, z.off_rank},
+                              {z.off_rank + 4 * words, z.off_mask},
+                              {z.off_mask + 8 * size_t(bricks), z.off_first},
+                              {z.off_first + 4 * size_t(bricks), z.off_coord},
+                              {z.off_coord + 8 * size_t(bricks), z.off_uniform},
+                              {z.off_uniform + 4 * size_t(bricks), z.off_cert_state},
+                              {z.off_cert_state + 4 * ((size_t(bricks) + 15) / 16),
+                               z.off_cert_bits},
+                              {z.off_cert_bits + 4 * ((size_t(nodes) + 31) / 32), z.off_q},
+                              {z.off_q + size_t(nodes) * s.light_count, z.total}};
+    for (const auto& gap : ends) std::memset(base + gap[0], 0, gap[1] - gap[0]);
 
+    std::memset(static_cast<void*>(d), 0, sizeof *d);  // the plan goes; no stale bytes stay
     d->origin = L.origin;
     d->h = L.h, d->inv_h = S(1) / L.h, d->r = L.r, d->r2 = L.r * L.r, d->eps = L.eps;
     for (int k = 0; k < 3; ++k) d->dims[k] = L.dims[k], d->bdims[k] = L.bdims[k];
     d->box_implied = lattice_step_implies_boxes(*d);
     d->lights = s.light_count;
     d->bricks = uint32_t(bricks);
-    d->brick_bits = brick_bits;
+    d->brick_bits = bits;
     d->brick_rank = brick_rank;
     d->node_mask = node_mask;
     d->node_first = node_first;
@@ -642,7 +802,7 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     d->q = q;
     d->cert_state = cert_state;
     d->cert_bits = cert_bits;
-    std::memcpy(static_cast<void*>(&d->sealed), &ss, sizeof ss);  // with its zero padding
+    std::memcpy(static_cast<void*>(&d->sealed), &plan.ss, sizeof plan.ss);
 
     LightMesh r;
     r.data = d;
@@ -651,11 +811,11 @@ Status init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp, voi
     r.light_count = s.light_count;
     r.brick_count = uint32_t(bricks);
     r.stored_nodes = nodes;
-    r.sealed_nodes = sealed;
+    r.sealed_nodes = (uint64_t(plan.sealed_hi) << 32) | plan.sealed_lo;
     r.dense_nodes = uint64_t(L.dims[0]) * uint64_t(L.dims[1]) * uint64_t(L.dims[2]);
     r.bytes = z.total;
     r.dense_bytes = size_t(r.dense_nodes) * s.light_count;
-    r.h = lp.h, r.ki = lp.ki, r.r = float(L.r), r.eps = float(L.eps);
+    r.h = plan.h, r.ki = plan.ki, r.r = float(L.r), r.eps = float(L.eps);
     *out = r;
     return Status::ok;
 }
@@ -723,13 +883,47 @@ Status light_mesh_required_bytes(const SceneDesc& s, const Grid& grid, const Lig
                                             : required<float>(s, grid, lp, bytes, diag);
 }
 
+Status light_mesh_init_begin(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
+                             void* mem, size_t bytes, uint32_t* candidate_bricks,
+                             Diagnostic* diag) {
+    using namespace detail;
+    if (!candidate_bricks)
+        return fail(diag, Status::invalid_argument, "light_mesh_init_begin: count is null");
+    if (Status st = check(grid, diag); st != Status::ok) return st;
+    return grid.precision == Precision::f64
+               ? init_begin<double>(s, grid, lp, mem, bytes, candidate_bricks, diag)
+               : init_begin<float>(s, grid, lp, mem, bytes, candidate_bricks, diag);
+}
+
+Status light_mesh_init_bricks(const SceneDesc& s, const Grid& grid, void* mem,
+                              uint32_t candidate_begin, uint32_t candidate_end,
+                              Diagnostic* diag) {
+    using namespace detail;
+    if (Status st = check(grid, diag); st != Status::ok) return st;
+    return grid.precision == Precision::f64
+               ? init_bricks<double>(s, grid, mem, candidate_begin, candidate_end, diag)
+               : init_bricks<float>(s, grid, mem, candidate_begin, candidate_end, diag);
+}
+
+Status light_mesh_init_end(const SceneDesc& s, const Grid& grid, void* mem, LightMesh* out,
+                           Diagnostic* diag) {
+    using namespace detail;
+    if (!out) return fail(diag, Status::invalid_argument, "light_mesh_init_end: out is null");
+    if (Status st = check(grid, diag); st != Status::ok) return st;
+    return grid.precision == Precision::f64 ? init_end<double>(s, grid, mem, out, diag)
+                                            : init_end<float>(s, grid, mem, out, diag);
+}
+
 Status light_mesh_init(const SceneDesc& s, const Grid& grid, const LightMeshParams& lp,
                        void* mem, size_t bytes, LightMesh* out, Diagnostic* diag) {
-    using namespace detail;
-    if (!out) return fail(diag, Status::invalid_argument, "light_mesh_init: out is null");
-    if (Status st = check(grid, diag); st != Status::ok) return st;
-    return grid.precision == Precision::f64 ? init<double>(s, grid, lp, mem, bytes, out, diag)
-                                            : init<float>(s, grid, lp, mem, bytes, out, diag);
+    if (!out) return detail::fail(diag, Status::invalid_argument, "light_mesh_init: out is null");
+    uint32_t candidates = 0;
+    if (Status st = light_mesh_init_begin(s, grid, lp, mem, bytes, &candidates, diag);
+        st != Status::ok)
+        return st;
+    if (Status st = light_mesh_init_bricks(s, grid, mem, 0, candidates, diag); st != Status::ok)
+        return st;
+    return light_mesh_init_end(s, grid, mem, out, diag);
 }
 
 }  // namespace lmm
