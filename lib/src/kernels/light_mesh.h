@@ -42,6 +42,22 @@
 
 namespace lmm::detail {
 
+/// Which of the coordinates 0..3 along each axis the slots of mask m use (bit v of occ[a]),
+/// by folding the 64 slots (i + 4 j + 16 k) onto one row, column or layer.
+inline void slot_occupancy(uint64_t m, uint32_t occ[3]) {
+    uint64_t t = m | (m >> 32);
+    t |= t >> 16;  // low 16 bits: (i, j) used by some k
+    const uint64_t ij = t & 0xffff;
+    t |= t >> 8;
+    t |= t >> 4;
+    occ[0] = uint32_t(t & 0xf);
+    occ[1] = 0, occ[2] = 0;
+    for (int v = 0; v < 4; ++v) {
+        occ[1] |= uint32_t((ij >> (4 * v)) & 0xf ? 1 : 0) << v;
+        occ[2] |= uint32_t((m >> (16 * v)) & 0xffff ? 1 : 0) << v;
+    }
+}
+
 template <class S>
 void brick_summary(LightMeshData<S>& m, uint32_t ub, int n);
 
@@ -70,7 +86,15 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
         }
         for (int k = n; k < n + L; ++k) xs[k] = xs[0], ys[k] = ys[0], zs[k] = zs[0];
         uint8_t* const q0 = m.q + size_t(m.node_first[ub]) * m.lights;
-        const Vec3<S> blo(at[0][0], at[1][0], at[2][0]), bhi(at[0][3], at[1][3], at[2][3]);
+        // The box of the stored nodes, not of the brick: where a solid seals part of a brick,
+        // the nodes left lie on one side of its faces, and the cull drops those faces.
+        uint32_t occ[3];
+        slot_occupancy(mask, occ);
+        int lo_t[3], hi_t[3];
+        for (int a = 0; a < 3; ++a)
+            lo_t[a] = __builtin_ctz(occ[a]), hi_t[a] = 31 - __builtin_clz(occ[a]);
+        const Vec3<S> blo(at[0][lo_t[0]], at[1][lo_t[1]], at[2][lo_t[2]]);
+        const Vec3<S> bhi(at[0][hi_t[0]], at[1][hi_t[1]], at[2][hi_t[2]]);
         for (uint32_t li = 0; li < m.lights; ++li) {
             const Float3& lp = s.lights[li].position;
             const Vec3<S> ls(S(lp.x), S(lp.y), S(lp.z));
@@ -99,22 +123,6 @@ void light_mesh_compute_bricks(const SceneDesc& s, const GridData<S>& g, LightMe
         }
         brick_summary(m, ub, n);
         m.forget_certificates(ub);
-    }
-}
-
-/// Which of the coordinates 0..3 along each axis the slots of mask m use (bit v of occ[a]),
-/// by folding the 64 slots (i + 4 j + 16 k) onto one row, column or layer.
-inline void slot_occupancy(uint64_t m, uint32_t occ[3]) {
-    uint64_t t = m | (m >> 32);
-    t |= t >> 16;  // low 16 bits: (i, j) used by some k
-    const uint64_t ij = t & 0xffff;
-    t |= t >> 8;
-    t |= t >> 4;
-    occ[0] = uint32_t(t & 0xf);
-    occ[1] = 0, occ[2] = 0;
-    for (int v = 0; v < 4; ++v) {
-        occ[1] |= uint32_t((ij >> (4 * v)) & 0xf ? 1 : 0) << v;
-        occ[2] |= uint32_t((m >> (16 * v)) & 0xffff ? 1 : 0) << v;
     }
 }
 

@@ -124,6 +124,9 @@ Real node_ray_transmittance(const GridData<S>& g, const uint32_t* kept, int n, c
         const num::Mask<Real> c1 = valid & r.m1 & (r.t1 > zero) & (r.t1 < dist);
         v = num::select(c0, v * T, v);
         v = num::select(c1, v * T, v);
+        // Once every ray is blocked, the other factors cannot change 0 (the nodes under a
+        // floor meet its top face first and need none of its other faces).
+        if (num::none(valid & (v > zero))) break;
     }
     return v;
 }
