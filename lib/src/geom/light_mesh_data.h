@@ -173,4 +173,15 @@ inline bool same_bytes(const uint8_t* a, const uint8_t* b, uint32_t lights) {
     return true;
 }
 
+/// Whether two nodes' bytes are equal on the lights of `lights_mask` (bit li: light li); with
+/// every light's bit set, or more than 32 lights, on all of them (same_bytes).
+inline bool same_bytes_on(const uint8_t* a, const uint8_t* b, uint32_t lights,
+                          uint32_t lights_mask) {
+    if (lights > 32 || lights_mask == (lights == 32 ? ~0u : (1u << lights) - 1u))
+        return same_bytes(a, b, lights);
+    for (uint32_t m = lights_mask; m; m &= m - 1)
+        if (a[__builtin_ctz(m)] != b[__builtin_ctz(m)]) return false;
+    return true;
+}
+
 }  // namespace lmm::detail

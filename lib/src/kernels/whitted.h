@@ -197,11 +197,31 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
         uint32_t from_mesh = 0;
         if (cx.mesh) {
             M some_lit(false);
+            // The lanes that need each light's visibility (up to 32 lights): the shading below
+            // uses it only where n.l > 0 (here with a margin far above the rounding of either
+            // n.l). A group's common bytes need agree only on the lights some lane needs; the
+            // others' vbar is never read (an exact shortcut: a sphere's points near a light's
+            // terminator have mixed bytes for the light behind them).
+            uint32_t needs[32];
+            const uint32_t masked_lights = sc.light_count <= 32 ? sc.light_count : 0;
             for (uint32_t li = 0; li < sc.light_count; ++li) {
                 const Float3& lp = sc.lights[li].position;
                 const Vec3<Real> l = Vec3<Real>(Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - P;
-                some_lit = some_lit | (dot(ns, l) > zero);
+                const Real nl = dot(ns, l);
+                some_lit = some_lit | (nl > zero);
+                if (li < masked_lights) {
+                    const Real margin =
+                        Real(S(1e-4)) * (num::abs(l.x) + num::abs(l.y) + num::abs(l.z));
+                    needs[li] = num::bits(nl > -margin);
+                }
             }
+            auto lights_needed = [&](uint32_t lanes) {
+                if (!masked_lights) return ~0u;
+                uint32_t m = 0;
+                for (uint32_t li = 0; li < masked_lights; ++li)
+                    if (needs[li] & lanes) m |= 1u << li;
+                return m;
+            };
             num::store(num::select(entering, one, zero), outside);
             num::store(ng.x, ngx), num::store(ng.y, ngy), num::store(ng.z, ngz);
             num::store(ns.x, nsx), num::store(ns.y, nsy), num::store(ns.z, nsz);
@@ -226,6 +246,7 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
                                                         (outside_v == Real(outside[k0])));
                 todo &= ~group;
                 if (__builtin_popcount(group) < 2) continue;
+                group_near[groups].lights_needed = lights_needed(group);
                 const uint32_t settled =
                     lmm_group_probe<Real>(g, *cx.mesh, P, ns, ng, group, uint32_t(prim_id[k0]),
                                           own_mode(k0), vbar, group_near[groups], cx.lmm);
