@@ -309,6 +309,35 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
     constexpr int max_solid = 8;
     uint32_t solid[max_solid];
     int n_solid = 0;
+    // Nodes whose class only the exact distance to primitive id decides (inside: those that
+    // project inside a polygon; live: not on a dead side of it).
+    auto exact_distances = [&](uint32_t id, uint64_t exact, uint64_t inside_mask, uint64_t live) {
+        const Prim<S>& p = g.prims[id];
+        for (; exact; exact &= exact - 1) {
+            const int nb = __builtin_ctzll(exact);
+            const uint64_t bit = uint64_t(1) << nb;
+            const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
+            if (p.kind != prim_box && !(inside_mask & bit)) {
+                // A surface lies in its bounding box, so the gap to the box bounds the
+                // distance from below; it often settles the node before a costly exact
+                // distance (outline, triangle, sphere).
+                const S gap = std::sqrt(box_gap2(p.lo, p.hi, node, node));
+                if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
+            }
+            const S d = p.kind == prim_polygon
+                            ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
+                            : distance_to_prim(g, s, p, node);
+            if (d <= L.eps) absorbed |= bit;
+            if (d <= L.r) near_any |= bit, near |= bit & live;
+        }
+    };
+    struct Pending {
+        uint32_t id;
+        uint64_t exact, inside, live;
+    };
+    constexpr int max_pending = 32;
+    Pending pending[max_pending];
+    int n_pending = 0;
     for (int32_t z = c0[2]; z <= c1[2]; ++z)
         for (int32_t y = c0[1]; y <= c1[1]; ++y)
             for (int32_t x = c0[0]; x <= c1[0]; ++x) {
@@ -426,25 +455,21 @@ uint64_t brick_mask(const GridData<S>& g, const SceneDesc& s, const Lattice<S>& 
                         near_any |= settled & cls.sure_near;
                         exact = cand & ~(settled & (cls.sure_absorbed | cls.sure_near));
                     }
-                    for (; exact; exact &= exact - 1) {
-                        const int nb = __builtin_ctzll(exact);
-                        const uint64_t bit = uint64_t(1) << nb;
-                        const Vec3<S> node(xs[nb], ys[nb], zs[nb]);
-                        if (p.kind != prim_box && !(inside_mask & bit)) {
-                            // A surface lies in its bounding box, so the gap to the box
-                            // bounds the distance from below; it often settles the node
-                            // before a costly exact distance (outline, triangle, sphere).
-                            const S gap = std::sqrt(box_gap2(p.lo, p.hi, node, node));
-                            if (gap > plane_r || ((near & bit) && gap > plane_eps)) continue;
-                        }
-                        const S d = p.kind == prim_polygon
-                                        ? distance_to_polygon(s, p, node, (inside_mask & bit) != 0)
-                                        : distance_to_prim(g, s, p, node);
-                        if (d <= L.eps) absorbed |= bit;
-                        if (d <= L.r) near_any |= bit, near |= bit & live;
+                    if (!exact) continue;
+                    if (n_pending < max_pending) {
+                        pending[n_pending++] = {id, exact, inside_mask, live};
+                        continue;
                     }
+                    exact_distances(id, exact, inside_mask, live);
                 }
             }
+    // The exact distances last, once every primitive's estimates have made their nodes near or
+    // absorbed: a node already near needs another primitive's distance only if it might lie
+    // within eps of it, and one absorbed needs none (the classes are ors over the primitives,
+    // so the order does not change them).
+    for (int k = 0; k < n_pending; ++k)
+        exact_distances(pending[k].id, pending[k].exact & ~absorbed, pending[k].inside,
+                        pending[k].live);
     uint64_t stored = near & ~absorbed;
     if (stored && ss.on) stored &= ~sealed_slots(g, ss, solid, n_solid, blo, bhi, xs, ys, zs);
     *sealed += uint64_t(__builtin_popcountll(near_any & ~absorbed & ~stored));
