@@ -521,14 +521,6 @@ void mark_candidate_bricks(const GridData<S>& g, const Lattice<S>& L, uint64_t* 
     }
 }
 
-/// Brick coordinates of dense brick index d.
-template <class S>
-inline void dense_xyz(const Lattice<S>& L, uint64_t d, int32_t* bi, int32_t* bj, int32_t* bk) {
-    *bi = int32_t(d % uint64_t(L.bdims[0]));
-    *bj = int32_t((d / uint64_t(L.bdims[0])) % uint64_t(L.bdims[1]));
-    *bk = int32_t(d / (uint64_t(L.bdims[0]) * uint64_t(L.bdims[1])));
-}
-
 /// The size query's walk, a window of the lattice at a time (no memory): calls
 /// f(bi, bj, bk, mask) for each candidate brick (empty masks included), in storage order.
 template <class S, class F>
@@ -543,7 +535,8 @@ void for_each_candidate(const GridData<S>& g, const SceneDesc& s, const Lattice<
         for (uint64_t w = 0; w < (d1 - d0 + 63) / 64; ++w)
             for (uint64_t b = cand[w]; b; b &= b - 1) {
                 int32_t bi, bj, bk;
-                dense_xyz(L, d0 + w * 64 + uint64_t(__builtin_ctzll(b)), &bi, &bj, &bk);
+                dense_brick_xyz(d0 + w * 64 + uint64_t(__builtin_ctzll(b)), L.bdims, &bi, &bj,
+                                &bk);
                 f(bi, bj, bk, brick_mask(g, s, L, ss, bi, bj, bk, sealed));
             }
     }
@@ -706,21 +699,14 @@ Status init_bricks(const SceneDesc& s, const Grid& grid, void* mem, uint32_t c0,
     const uint64_t* cand = reinterpret_cast<const uint64_t*>(base + z0.off_bits);
     const uint32_t* rank = reinterpret_cast<const uint32_t*>(base + z0.off_rank);
     auto* masks = reinterpret_cast<uint64_t*>(base + plan->front);
-    // The word holding candidate c0: the last with rank <= c0 (and a candidate in it).
-    const uint64_t words = (L.bricks_dense + 63) / 64;
-    uint64_t lo = 0, hi = words;
-    while (hi - lo > 1) {
-        const uint64_t mid = (lo + hi) / 2;
-        if (rank[mid] <= c0) lo = mid;
-        else hi = mid;
-    }
-    uint64_t w = lo, bits = cand[w];
-    for (uint32_t skip = c0 - rank[w]; skip; --skip) bits &= bits - 1;
+    // Candidate c0's bit, then the set bits after it.
+    const uint64_t first = select_set_bit(cand, rank, (L.bricks_dense + 63) / 64, c0);
+    uint64_t w = first >> 6, bits = cand[w] & (~uint64_t(0) << (first & 63));
     uint64_t sealed = 0;
     for (uint32_t c = c0; c < c1; ++c) {
         while (!bits) bits = cand[++w];
         int32_t bi, bj, bk;
-        dense_xyz(L, w * 64 + uint64_t(__builtin_ctzll(bits)), &bi, &bj, &bk);
+        dense_brick_xyz(w * 64 + uint64_t(__builtin_ctzll(bits)), L.bdims, &bi, &bj, &bk);
         bits &= bits - 1;
         masks[c] = brick_mask(g, s, L, plan->ss, bi, bj, bk, &sealed);
     }

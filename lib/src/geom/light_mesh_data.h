@@ -14,6 +14,32 @@ namespace lmm::detail {
 /// States of a brick's node certificates (kernels/node_certificates.h).
 enum : uint32_t { cert_empty = 0, cert_busy = 1, cert_done = 2 };
 
+/// Brick coordinates of dense brick index d (x fastest, then y, then z) in a lattice of
+/// bdims bricks.
+inline void dense_brick_xyz(uint64_t d, const int32_t bdims[3], int32_t* bi, int32_t* bj,
+                            int32_t* bk) {
+    const uint64_t nx = uint64_t(bdims[0]), ny = uint64_t(bdims[1]);
+    *bi = int32_t(d % nx);
+    *bj = int32_t((d / nx) % ny);
+    *bk = int32_t(d / (nx * ny));
+}
+
+/// Index of the k-th set bit (from 0) of bits[0 .. words), given rank[w], the set bits before
+/// word w: a binary search of the rank table for the last word whose rank is at most k, then
+/// a select within the word. k must be below the bits' count.
+inline uint64_t select_set_bit(const uint64_t* bits, const uint32_t* rank, uint64_t words,
+                               uint64_t k) {
+    uint64_t lo = 0, hi = words;
+    while (hi - lo > 1) {
+        const uint64_t mid = (lo + hi) / 2;
+        if (rank[mid] <= k) lo = mid;
+        else hi = mid;
+    }
+    uint64_t word = bits[lo];
+    for (uint64_t skip = k - rank[lo]; skip; --skip) word &= word - 1;
+    return lo * 64 + uint64_t(__builtin_ctzll(word));
+}
+
 template <class S>
 struct LightMeshData {
     Vec3<S> origin;  // node (0,0,0): bounding box minimum minus r
@@ -44,34 +70,22 @@ struct LightMeshData {
         atomic::fetch_and(&cert_state[ub >> 4], ~(uint32_t(3) << (2 * (ub & 15))));
     }
 
-    /// Brick coordinates of used brick ub: the ub-th set bit of brick_bits, found by a binary
-    /// search of the rank table and a select within its word.
+    /// Brick coordinates of used brick ub: the ub-th set bit of brick_bits.
     void brick_xyz(uint32_t ub, int32_t* bi, int32_t* bj, int32_t* bk) const {
-        const uint32_t words = (uint32_t(bdims[0]) * uint32_t(bdims[1]) * uint32_t(bdims[2]) + 63) / 64;
-        uint32_t lo = 0, hi = words;  // the last word w with brick_rank[w] <= ub
-        while (hi - lo > 1) {
-            const uint32_t mid = (lo + hi) / 2;
-            if (brick_rank[mid] <= ub) lo = mid;
-            else hi = mid;
-        }
-        uint64_t word = brick_bits[lo];
-        for (uint32_t skip = ub - brick_rank[lo]; skip; --skip) word &= word - 1;
-        const uint32_t b = lo * 64 + uint32_t(__builtin_ctzll(word));
-        *bi = int32_t(b % uint32_t(bdims[0]));
-        *bj = int32_t((b / uint32_t(bdims[0])) % uint32_t(bdims[1]));
-        *bk = int32_t(b / (uint32_t(bdims[0]) * uint32_t(bdims[1])));
+        const uint64_t words =
+            (uint64_t(bdims[0]) * uint64_t(bdims[1]) * uint64_t(bdims[2]) + 63) / 64;
+        dense_brick_xyz(select_set_bit(brick_bits, brick_rank, words, ub), bdims, bi, bj, bk);
     }
 
     /// Brick coordinates b[3] of used brick ub advanced to those of used brick ub + 1: the next
     /// set bit of brick_bits (storage order).
     void next_brick_xyz(int32_t b[3]) const {
-        uint32_t d = uint32_t((b[2] * bdims[1] + b[1]) * bdims[0] + b[0]) + 1;
+        uint64_t d = (uint64_t(b[2]) * uint64_t(bdims[1]) + uint64_t(b[1])) * uint64_t(bdims[0]) +
+                     uint64_t(b[0]) + 1;
         uint64_t word = brick_bits[d >> 6] & (~uint64_t(0) << (d & 63));
         while (!word) word = brick_bits[(d = (d | 63) + 1) >> 6];
-        d = (d & ~63u) + uint32_t(__builtin_ctzll(word));
-        b[0] = int32_t(d % uint32_t(bdims[0]));
-        b[1] = int32_t((d / uint32_t(bdims[0])) % uint32_t(bdims[1]));
-        b[2] = int32_t(d / (uint32_t(bdims[0]) * uint32_t(bdims[1])));
+        dense_brick_xyz((d & ~uint64_t(63)) + uint64_t(__builtin_ctzll(word)), bdims, &b[0],
+                        &b[1], &b[2]);
     }
 
     /// Index of the used brick (bi, bj, bk), or -1. Inputs are within bdims.

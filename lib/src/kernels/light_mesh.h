@@ -20,8 +20,8 @@
 // - Lights that matter: a group's common bytes need agree only on the lights that some lane
 //   needs (n.l > 0 with a margin, NearList::lights_needed); the shading never reads the
 //   others' vbar. A sphere's points near one light's terminator see mixed bytes for that
-//   light only (the sphere hides it from half their nodes): fig1 with 4 lights, 20 % fewer
-//   points formed in full.
+//   light only (the sphere hides it from the nodes on its far side): fig1 with 4 lights,
+//   20 % fewer points formed in full.
 // - Group pass: the lanes a probe leaves (three or more) form D(P) together, in one walk over
 //   the nodes within reach of their points box, the points as the packet (group_literal),
 //   instead of each walking the bricks of its own candidate box.

@@ -203,7 +203,8 @@ Vec3<Real> trace(TraceContext<S>& cx, const Vec3<Real>& o, const Vec3<Real>& d,
             // others' vbar is never read (an exact shortcut: a sphere's points near a light's
             // terminator have mixed bytes for the light behind them).
             uint32_t needs[32];
-            const uint32_t masked_lights = sc.light_count <= 32 ? sc.light_count : 0;
+            const uint32_t masked_lights =
+                cx.params.lmm_shortcuts && L > 1 && sc.light_count <= 32 ? sc.light_count : 0;
             for (uint32_t li = 0; li < sc.light_count; ++li) {
                 const Float3& lp = sc.lights[li].position;
                 const Vec3<Real> l = Vec3<Real>(Vec3<S>(S(lp.x), S(lp.y), S(lp.z))) - P;
